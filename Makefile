@@ -1,0 +1,33 @@
+# Two entry points for a fresh machine with python3 and make:
+#   make reproduce   set up .venv, then regenerate every notebook at the papers' budgets
+#   make test        set up .venv, then run the whole test suite (incl. quick notebook runs)
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: venv reproduce quick test unit clean-build
+
+venv: $(STAMP)
+
+$(STAMP): environment.txt pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet -r environment.txt
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $(STAMP)
+
+reproduce: venv
+	$(PY) -m peginhole reproduce
+
+quick: venv
+	$(PY) -m peginhole reproduce --quick
+
+test: venv
+	$(PY) -m pytest -n 2 --dist loadgroup
+
+unit: venv
+	$(PY) -m pytest -n 2 -m "not notebooks"
+
+clean-build:
+	rm -rf build

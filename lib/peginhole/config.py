@@ -1,0 +1,154 @@
+"""Typed, validated notebook parameters.
+
+Each notebook has one papermill ``parameters`` cell of literals only, mirrored by a
+dataclass deriving from :class:`NotebookConfig` (CleanRL's ``Args`` style: one attribute
+docstring per field). The next cell builds the config with
+``cfg = MyConfig.from_namespace(globals())``; a bad value stops the run there with a
+one-line :class:`ParameterError` that names the parameter and its allowed range.
+
+Budgets for ``quick=True`` are declared once per notebook in ``QUICK`` (a class variable):
+with ``quick`` set, every budget still at its full default takes its quick value, while a
+value passed explicitly (``-p seeds 3``) is kept.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+
+class ParameterError(ValueError):
+    """A notebook or API parameter is out of range or of the wrong type (one-line message)."""
+
+
+def bounded(default: Any, lo: float | None = None, hi: float | None = None, *,
+            choices: tuple | None = None) -> Any:
+    """A dataclass field with an allowed closed range ``[lo, hi]`` or a set of ``choices``."""
+    return field(default=default, metadata={"lo": lo, "hi": hi, "choices": choices})
+
+
+def check_range(name: str, value: float, lo: float | None = None, hi: float | None = None) -> None:
+    """Raise :class:`ParameterError` unless ``lo <= value <= hi`` (either bound optional)."""
+    if (lo is not None and value < lo) or (hi is not None and value > hi):
+        raise ParameterError(f"{name} = {value!r} is out of range: allowed {_range_text(lo, hi)}")
+
+
+def _range_text(lo: float | None, hi: float | None) -> str:
+    if lo is not None and hi is not None:
+        return f"[{lo}, {hi}]"
+    if lo is not None:
+        return f">= {lo}"
+    return f"<= {hi}"
+
+
+def _coerce(name: str, value: Any, annotation: Any) -> Any:
+    """Check ``value`` against a field annotation; ints are accepted for floats."""
+    origin = typing.get_origin(annotation)
+    if annotation is bool:
+        if not isinstance(value, bool):
+            raise ParameterError(f"{name} = {value!r} must be True or False")
+        return value
+    if annotation is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ParameterError(f"{name} = {value!r} must be an integer")
+        return value
+    if annotation is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(f"{name} = {value!r} must be a number")
+        return float(value)
+    if annotation is str:
+        if not isinstance(value, str):
+            raise ParameterError(f"{name} = {value!r} must be a string")
+        return value
+    if origin in (tuple, list):
+        if not isinstance(value, (tuple, list)):
+            raise ParameterError(f"{name} = {value!r} must be a list")
+        args = typing.get_args(annotation)
+        item = args[0] if args else Any
+        if item is not Any:
+            value = [_coerce(f"{name}[{i}]", v, item) for i, v in enumerate(value)]
+        return tuple(value) if origin is tuple else list(value)
+    return value
+
+
+@dataclass
+class NotebookConfig:
+    """Parameters every notebook shares. Subclasses add their own, one docstring each."""
+
+    quick: bool = False
+    """reduced budgets (``QUICK``) for a fast pipeline check; results go to build/quick"""
+    n_jobs: int = bounded(1, 1, 64)
+    """processes for independent seeds inside this notebook (joblib/loky)"""
+    out_dir: str = ""
+    """where claims and figures go; empty = results/ (full) or build/quick/results (quick)"""
+    cache_dir: str = ""
+    """joblib cache for expensive stages; empty = .cache/joblib (full) or build/quick/cache"""
+
+    QUICK: ClassVar[dict[str, Any]] = {}
+
+    @classmethod
+    def from_namespace(cls, namespace: Mapping[str, Any]):
+        """Build and validate the config from a notebook's globals (or any mapping)."""
+        names = [f.name for f in dataclasses.fields(cls)]
+        kwargs = {n: namespace[n] for n in names if n in namespace}
+        return cls.create(**kwargs)
+
+    @classmethod
+    def create(cls, **kwargs: Any):
+        """Validated construction; unknown names raise :class:`ParameterError`."""
+        fields = {f.name: f for f in dataclasses.fields(cls)}
+        unknown = sorted(set(kwargs) - set(fields))
+        if unknown:
+            raise ParameterError(
+                f"unknown parameter {unknown[0]!r} for {cls.__name__} (known: {', '.join(fields)})")
+        hints = typing.get_type_hints(cls)
+        values = {}
+        for name, f in fields.items():
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+            value = kwargs.get(name, default)
+            values[name] = _coerce(name, value, hints[name])
+        if values.get("quick"):
+            for name, quick_value in cls.QUICK.items():
+                f = fields[name]
+                default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+                if values[name] == _coerce(name, default, hints[name]):
+                    values[name] = _coerce(name, quick_value, hints[name])
+        for name, f in fields.items():
+            _check_metadata(name, values[name], f.metadata)
+        cfg = cls(**values)
+        cfg.check()
+        return cfg
+
+    def check(self) -> None:
+        """Cross-field checks of a subclass (raise :class:`ParameterError`)."""
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    def describe(self) -> str:
+        """A one-line summary of the budget, for the notebook's log."""
+        skip = {"out_dir", "cache_dir"}
+        return ", ".join(f"{k}={v}" for k, v in self.as_dict().items() if k not in skip)
+
+
+def _check_metadata(name: str, value: Any, meta: Mapping[str, Any]) -> None:
+    choices = meta.get("choices")
+    if choices is not None:
+        items = value if isinstance(value, (list, tuple)) else [value]
+        for v in items:
+            if v not in choices:
+                raise ParameterError(f"{name} = {value!r} is not allowed: choose from {list(choices)}")
+    lo, hi = meta.get("lo"), meta.get("hi")
+    if lo is None and hi is None:
+        return
+    items = value if isinstance(value, (list, tuple)) else [value]
+    if isinstance(value, (list, tuple)) and not value:
+        raise ParameterError(f"{name} must not be empty")
+    for v in items:
+        check_range(name, v, lo, hi)
+
+
+__all__ = ["NotebookConfig", "ParameterError", "bounded", "check_range", "field"]

@@ -1,0 +1,107 @@
+"""One notebook run: its config, output folders, cache, seed-parallel map and ledger.
+
+A notebook's set-up cell does::
+
+    cfg = MyConfig.from_namespace(globals())     # validates the parameters cell
+    run = Run("04_passive_compliance", cfg)
+
+and then uses ``run.cached(fn)`` for expensive stages, ``run.map_seeds(fn, seeds)`` for
+independent seeds, ``run.savefig(fig, name)`` for figures and ``run.record(claim_id, values)``
+for the ledger.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import joblib
+from tqdm import tqdm
+
+from peginhole import paths
+from peginhole.config import NotebookConfig
+from peginhole.ledger import Ledger
+
+
+class Run:
+    """Context of one notebook run (see the module docstring).
+
+    Args:
+        notebook: the notebook's file stem, e.g. ``"04_passive_compliance"``.
+        cfg: the validated parameters.
+    """
+
+    def __init__(self, notebook: str, cfg: NotebookConfig):
+        if not (paths.NOTEBOOKS_DIR / f"{notebook}.ipynb").exists():
+            raise ValueError(f"notebook {notebook!r} does not exist under notebooks/")
+        self.notebook = notebook
+        self.cfg = cfg
+        self.results_dir = paths.results_dir(cfg.quick, cfg.out_dir)
+        self.fig_dir = self.results_dir / "figures" / notebook
+        self.data_dir = self.results_dir / "data" / notebook
+        self.cache_dir = paths.cache_dir(cfg.quick, cfg.cache_dir) / notebook
+        self.memory = joblib.Memory(self.cache_dir, verbose=0)
+        params = {k: v for k, v in cfg.as_dict().items() if k not in ("out_dir", "cache_dir", "n_jobs")}
+        self.ledger = Ledger(notebook, self.results_dir, params=_jsonable(params))
+        # a fresh run of a notebook replaces its previous measurements
+        self.ledger.save()
+
+    # ------------------------------------------------------------- caching and parallelism
+    def cached(self, fn: Callable) -> Callable:
+        """``fn`` cached on disk, keyed by its arguments and code (joblib.Memory).
+
+        Pass the seed and every parameter the result depends on as arguments.
+        """
+        return self.memory.cache(fn)
+
+    def map_seeds(self, fn: Callable, seeds: Sequence[int], *, desc: str = "seeds",
+                  **kwargs: Any) -> list[Any]:
+        """``[fn(seed=s, **kwargs) for s in seeds]``, in parallel over ``cfg.n_jobs`` processes.
+
+        Results keep the order of ``seeds``; a tqdm bar counts finished seeds.
+        """
+        seeds = list(seeds)
+        n_jobs = min(self.cfg.n_jobs, max(1, len(seeds)))
+        bar = tqdm(total=len(seeds), desc=desc, mininterval=1.0)
+        out = []
+        if n_jobs == 1:
+            for s in seeds:
+                out.append(fn(seed=s, **kwargs))
+                bar.update()
+        else:
+            par = joblib.Parallel(n_jobs=n_jobs, backend="loky", return_as="generator")
+            for r in par(joblib.delayed(fn)(seed=s, **kwargs) for s in seeds):
+                out.append(r)
+                bar.update()
+        bar.close()
+        return out
+
+    # ------------------------------------------------------------- outputs
+    def savefig(self, fig, name: str, *, dpi: int = 110) -> Path:
+        """Save ``fig`` as ``<results>/figures/<notebook>/<name>.png``; returns the path."""
+        self.fig_dir.mkdir(parents=True, exist_ok=True)
+        path = self.fig_dir / (name if name.endswith(".png") else f"{name}.png")
+        fig.savefig(path, dpi=dpi, bbox_inches="tight", metadata={"Software": None})
+        return path
+
+    def data_path(self, name: str) -> Path:
+        """A file under ``<results>/data/<notebook>/`` for data a reader can load."""
+        self.data_dir.mkdir(parents=True, exist_ok=True)
+        return self.data_dir / name
+
+    def record(self, claim_id: str, values, *, figure: str | None = None, note: str = ""):
+        """Record per-seed ``values`` for ``claim_id`` in the ledger (see :class:`Ledger`)."""
+        if figure and not figure.endswith((".png", ".gif")):
+            figure = f"{figure}.png"
+        return self.ledger.record(claim_id, values, figure=figure, note=note)
+
+    def ledger_table(self):
+        """This notebook's claims, paper beside ours, as Markdown for display."""
+        from IPython.display import Markdown
+        return Markdown(self.ledger.table())
+
+
+def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
+    return json.loads(json.dumps(d, default=list))
