@@ -26,8 +26,14 @@ class ParameterError(ValueError):
 
 def bounded(default: Any, lo: float | None = None, hi: float | None = None, *,
             choices: tuple | None = None) -> Any:
-    """A dataclass field with an allowed closed range ``[lo, hi]`` or a set of ``choices``."""
-    return field(default=default, metadata={"lo": lo, "hi": hi, "choices": choices})
+    """A dataclass field with an allowed closed range ``[lo, hi]`` or a set of ``choices``.
+
+    For a list default the range applies to every item.
+    """
+    meta = {"lo": lo, "hi": hi, "choices": choices}
+    if isinstance(default, (list, dict, set)):
+        return field(default_factory=lambda: type(default)(default), metadata=meta)
+    return field(default=default, metadata=meta)
 
 
 def check_range(name: str, value: float, lo: float | None = None, hi: float | None = None) -> None:

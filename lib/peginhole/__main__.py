@@ -1,0 +1,52 @@
+"""Command line: ``python -m peginhole {reproduce,report,list}`` (see :mod:`peginhole.runner`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from peginhole import ledger, paths, runner
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m peginhole", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("reproduce", help="regenerate notebooks, claims.json and REPORT.md")
+    r.add_argument("--quick", action="store_true", help="reduced budgets; output in build/quick")
+    r.add_argument("--only", nargs="+", metavar="NN", help="notebook numbers, e.g. --only 01 04")
+    r.add_argument("--jobs", type=int, default=None, help="processes (default: the cores present)")
+    r.add_argument("-p", "--parameter", nargs=2, action="append", metavar=("NAME", "VALUE"),
+                   default=[], help="override a notebook parameter (repeatable)")
+    r.add_argument("--fresh", action="store_true", help="ignore (delete) cached stages first")
+    r.add_argument("--build-dir", default=None, help="write notebooks, results and cache here")
+    r.add_argument("--quiet", action="store_true", help="do not stream the notebooks' output")
+    rep = sub.add_parser("report", help="re-render claims.json and REPORT.md from recorded values")
+    rep.add_argument("--quick", action="store_true", help="the quick run's report in build/quick")
+    sub.add_parser("list", help="list the notebooks and their parameters")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "reproduce":
+            plan = runner.make_plan(quick=args.quick, only=args.only, jobs=args.jobs,
+                                    params=[tuple(x) for x in args.parameter],
+                                    build_dir=args.build_dir)
+            return runner.reproduce(plan, fresh=args.fresh, log=not args.quiet)
+        if args.command == "report":
+            out = paths.results_dir(args.quick)
+            for path in ledger.write_report(out):
+                print(path)
+            return 0
+        for key, path in runner.discover().items():
+            params = runner.notebook_parameters(path)
+            print(f"{key}  {path.name}: " + ", ".join(f"{k}={v}" for k, v in params.items()))
+        return 0
+    except (runner.RunnerError, ledger.LedgerError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
