@@ -27,8 +27,11 @@
 #     because a 50-test success ratio near 0.5 has a binomial standard error of ~0.07 by itself
 #     (2 SE ~ 0.14) before any run-to-run variation of the learner, which the papers do not report;
 #   - reductions / improvements whose size depends on the simulator (step counts, times) are
-#     "at_least" a small positive threshold: what a replication can fairly test is the
-#     direction and rough size, not the exact percentage; each note says which was chosen;
+#     "at_least" half the stated value (18% -> threshold 0.09): what a replication can fairly
+#     test is the direction and the rough size, not the exact percentage of a real robot; the
+#     measured percentage is still shown beside the paper's in the report;
+#   - "converges after N episodes" is "at_most" 1.5 N: converging sooner in a cleaner
+#     simulator does not contradict the claim, converging much later does;
 #   - analytic or near-analytic quantities (noise-induced error bounds, model statics) get a
 #     relative tolerance stated in their note.
 
@@ -377,3 +380,265 @@ claims:
       no higher than at 100 Hz (Table II) plus 0.05. The paper calls the drop "slightly
       degraded", although its numbers are 0.9 -> 0.58 for 2x and 0.5 -> 0.46 for 3x; the
       test checks only the direction.
+
+  # ======================================================================================
+  # p1: Zou et al. (paper 000), searching phase (III-A, IV-A) -> notebook 01
+  # Real robot: UR arm, ATI F/T sensor, aluminium peg and hole with 1 mm clearance. Search:
+  # MLP (sklearn MLPClassifier, hidden [100, 50], Adam, ReLU) on [Fx, Fy, Mx, My] -> one of
+  # four 0.5 mm moves; data on a 0.2 mm grid within +-10 mm of the hole centre.
+  # Label numbering: Table 1 gives labels 0-3 without names. We read 0 = up (+y), 1 = down
+  # (-y), 2 = left (-x), 3 = right (+x): the order of the paper's label rules ("move up",
+  # "move down", "move left", "move right") and of the move table in the authors' public
+  # search code (pengzou1/urrobot-peg-in-hole, search_hole_test.py: +y, -y, -x, +x).
+  # Quirk of the label rules: the strict inequalities leave the diagonal Py = -Px with Px > 0
+  # unlabelled, and the 0.2 mm grid hits it; the notebook says how it labels those points.
+  # ======================================================================================
+  - id: p1.table1.accuracy
+    notebook: "01"
+    source: "Table 1 / Section III-A"
+    claim: "MLP average accuracy over the four direction labels"
+    paper_value: 0.79
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+    note: >-
+      "The average accuracy of the four labels was 79%". Read as accuracy on held-out data;
+      the mean of Table 1's recalls (balanced accuracy) is also 0.79, the mean precision
+      0.795 and the mean F1 0.79, so the reading barely matters. The paper does not give its
+      train/test split. A simulated F/T signal without sensor noise may well give a higher
+      accuracy; that would be a difference of the simulator and is reported as such.
+  - id: p1.table1.precision_up
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP precision for label 0 (move up, +y)"
+    paper_value: 0.70
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.recall_up
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP recall for label 0 (move up, +y)"
+    paper_value: 0.80
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.f1_up
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP F1 score for label 0 (move up, +y)"
+    paper_value: 0.74
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.precision_down
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP precision for label 1 (move down, -y)"
+    paper_value: 0.88
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.recall_down
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP recall for label 1 (move down, -y)"
+    paper_value: 0.91
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.f1_down
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP F1 score for label 1 (move down, -y)"
+    paper_value: 0.90
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.precision_left
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP precision for label 2 (move left, -x)"
+    paper_value: 0.77
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.recall_left
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP recall for label 2 (move left, -x)"
+    paper_value: 0.74
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.f1_left
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP F1 score for label 2 (move left, -x)"
+    paper_value: 0.75
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.precision_right
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP precision for label 3 (move right, +x)"
+    paper_value: 0.83
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.recall_right
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP recall for label 3 (move right, +x)"
+    paper_value: 0.71
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.table1.f1_right
+    notebook: "01"
+    source: "Table 1"
+    claim: "MLP F1 score for label 3 (move right, +x)"
+    paper_value: 0.76
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p1.sec3a.contact_force_regulated
+    notebook: "01"
+    source: "Section III-A / Fig. 3"
+    claim: "The hybrid force/position controller holds the normal contact force near its target during the search"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      "it can be proven that this control system can stabilize the contact force near the
+      target value so that safety and stability during the searching phase is ensured". Per
+      seed: 1 if, after each 0.5 mm move has settled, |Fz - Fz_target| is within the band
+      that triggers the next move, and Fz never exceeds a safety bound (the notebook states
+      both; the authors' code uses a 0.5 N band around 15 N).
+  - id: p1.fig8.search_success
+    notebook: "01"
+    source: "Fig. 8 / Section IV-A"
+    claim: "The MLP search finds the hole from position errors in all four diagonal directions"
+    paper_value: 1.0
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+    note: >-
+      "The four group experiments were all successful" (one run each for left-up, left-down,
+      right-up, right-down starts; only caption (d) survives). Measured as the success rate
+      over starts drawn in all four quadrants; success = the peg drops more than 3 mm below
+      its start height (P_z criterion of IV-A), with 0.5 mm search increments.
+  - id: p1.fig8.search_steps_small
+    notebook: "01"
+    source: "Fig. 8 / Section IV-A"
+    claim: "The MLP search needs only a small number of search steps"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      The paper gives no number ("with a small number of searching steps"; Fig. 8 is
+      missing). Read as: the mean number of 0.5 mm moves is at most twice the fewest moves
+      that can reach the hole with four-direction moves, (|dx| + |dy|) / 0.5 mm; per seed 1
+      if that holds. The notebook states the exact bound it uses.
+
+  # ======================================================================================
+  # p1: Zou et al. (paper 000), inserting phase and entire process (III-B, IV-B, IV-C)
+  # -> notebook 02. Fuzzy Q-learning chooses impedance damping from {50, 75, 100} (units not
+  # stated in the paper) with learning rate 0.3 and discount 0.5; goal depth 36 mm; at most
+  # 50 steps an episode; episodes start from a fixed pose with a small angle error about x.
+  # Eq. (2) of the paper swaps epsilon and 1 - epsilon; the notebook explores with the usual
+  # reading (random with probability epsilon) and says so.
+  # ======================================================================================
+  - id: p1.fig10.convergence_episodes
+    notebook: "02"
+    source: "Fig. 10 / Section IV-B"
+    claim: "Fuzzy Q-learning converges after about 160 training episodes"
+    paper_value: 160
+    unit: episodes
+    compare: {kind: at_most, threshold: 240}
+    note: >-
+      "the algorithm rapidly converged after 160 episodes". Threshold 1.5 x 160 (see header).
+      Convergence episode: the first episode after which a moving average of assembly steps
+      stays within a band of its final value; the notebook states the window and band.
+  - id: p1.fig10.steps_reduction
+    notebook: "02"
+    source: "Fig. 10 / Section IV-B"
+    claim: "Training decreases the assembly steps by about 18%"
+    paper_value: 0.18
+    unit: fraction
+    compare: {kind: at_least, threshold: 0.09}
+    note: >-
+      "The assembly steps decreased by approximately 18%". Measured as (steps early in
+      training - steps after convergence) / steps early in training, each a mean over a
+      window of episodes that the notebook states. at_least half the stated value (header).
+  - id: p1.fig10.reward_increase
+    notebook: "02"
+    source: "Fig. 10 / Section IV-B"
+    claim: "Training increases the accumulated episode reward by about 21%"
+    paper_value: 0.21
+    unit: fraction
+    compare: {kind: at_least, threshold: 0.105}
+    note: >-
+      "the accumulative reward of the entire episode increased by 21%". The reward (8) can be
+      negative (r2 <= 0 every step), so the increase is measured as (late - early) / |early|
+      over the same windows as p1.fig10.steps_reduction. at_least half the stated value.
+  - id: p1.fig11.constant_impedance_succeeds
+    notebook: "02"
+    source: "Fig. 11 / Section IV-B"
+    claim: "From the training start pose both the learned policy and the constant impedance controller complete the insertion"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      "both two methods executed the inserting phase successfully". The constant controller
+      has M_d = 0.008 on six axes and B_d = [500 500 500 75 75]: only five damping values are
+      printed for six axes; the notebook takes 75 for the sixth (rotation about z) and says so.
+  - id: p1.fig11.fewer_steps_than_constant
+    notebook: "02"
+    source: "Fig. 11 / Section IV-B"
+    claim: "The learned variable-damping policy needs fewer assembly steps than the constant impedance controller"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Same start pose as in training. Per seed: 1 if the learned policy's step count is below the constant controller's."
+  - id: p1.fig11.smaller_force_than_constant
+    notebook: "02"
+    source: "Fig. 11 / Section IV-B"
+    claim: "The learned policy inserts with smaller contact forces than the constant impedance controller"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Per seed: 1 if the peak |F| (translational contact force) of the learned policy is below the constant controller's."
+  - id: p1.fig11.smaller_torque_than_constant
+    notebook: "02"
+    source: "Fig. 11 / Section IV-B"
+    claim: "The learned policy inserts with smaller contact torques than the constant impedance controller"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Per seed: 1 if the peak |M| (contact moment) of the learned policy is below the constant controller's."
+  - id: p1.fig12.larger_contact_at_new_pose
+    notebook: "02"
+    source: "Fig. 12 / Section IV-B"
+    claim: "A larger initial rotation about x than in training leads to larger contact forces and torques"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Per seed: 1 if the learned policy's peak force and peak torque are larger from the new pose than from the training pose."
+  - id: p1.fig12.constant_fails_new_pose
+    notebook: "02"
+    source: "Fig. 12 / Section IV-B"
+    claim: "From the larger initial angle the constant impedance controller fails"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      Failure = goal depth (36 mm) not reached within the 50-step cap, or jamming / a force
+      beyond the safety bound. The paper does not give the new angle; the notebook states
+      the one it uses and that it is fixed before looking at the results.
+  - id: p1.fig12.learned_succeeds_new_pose
+    notebook: "02"
+    source: "Fig. 12 / Section IV-B"
+    claim: "From the larger initial angle the learned fuzzy Q-learning policy still completes the insertion"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "The \"X succeeds where Y fails\" claim together with p1.fig12.constant_fails_new_pose."
+  - id: p1.sec4c.entire_success_rate
+    notebook: "02"
+    source: "Section IV-C"
+    claim: "Search followed by insertion succeeds in 25 of 25 tasks from random initial positions"
+    paper_value: 1.0
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+    note: >-
+      "the task was executed 25 times with random initial positions ... a 100% success
+      rate". The range of the random initial positions is not stated; the notebook uses
+      the search data range (+-10 mm) and the training angle error and says so.
