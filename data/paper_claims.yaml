@@ -642,3 +642,241 @@ claims:
       "the task was executed 25 times with random initial positions ... a 100% success
       rate". The range of the random initial positions is not stated; the notebook uses
       the search data range (+-10 mm) and the training angle error and says so.
+
+  # ======================================================================================
+  # p2: Hou et al., FLDVTSP-RL (paper 001) -> notebook 03
+  # Real ABB robot, dual peg-in-hole: peg 29.96 mm, hole 30.00 mm (0.04 mm clearance), axes
+  # 200 mm apart, three chamfer sizes; safety threshold [80 N, 5 Nm]; episodes capped at 200
+  # steps (Fig. 14 text). Initial position "uniform within [-0.03, 0.03] mm" (ambiguous next
+  # to the 0.04 mm clearance, see /work/shared/papers/README.md), orientation within +-0.5 deg;
+  # the notebook states its reading. RL: 100 training episodes each, then 30 evaluation runs
+  # of the learned policy (100 for Fig. 19). "Assembly time" is read as steps per episode at
+  # a fixed control period; reductions are ratios, so the unit cancels.
+  # Forces and cumulants are normalised to [-1, 1] (Section IV-B), so prediction errors are
+  # in those normalised units (unit "normalized").
+  # ======================================================================================
+  - id: p2.fig7.random_pose_complicates_forces
+    notebook: "03"
+    source: "Fig. 7 / Section IV-B"
+    claim: "F/T signals from random initial poses are more complicated than from a fixed initial pose"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      Data collection with the behaviour policy (19), 1000 steps. Per seed: 1 if the
+      across-episode spread (standard deviation at equal step index, averaged over the six
+      channels) of the F/T signals is larger with random initial poses than with a fixed one.
+  - id: p2.fig8.hit_force_prediction_error
+    notebook: "03"
+    source: "Fig. 8 / Section IV-B"
+    claim: "GVFs learn the six forces/moments at the moment the pegs hit the holes accurately (cumulant (20))"
+    paper_value: null
+    unit: normalized
+    compare: {kind: at_most, threshold: 0.1}
+    note: >-
+      "accurate enough compared with the true value"; no number is given. Measured as the
+      RMSE between the learned prediction and the true return over the last 200 steps
+      (the paper plots those), averaged over the six predictions, in normalised force units
+      (range [-1, 1]); threshold 0.1 = 5% of that range, our choice.
+  - id: p2.sec4b.time_scale_gamma096
+    notebook: "03"
+    source: "Section IV-B"
+    claim: "With gamma = 0.96 the prediction's time scale is 25 steps"
+    paper_value: 25
+    unit: steps
+    compare: {kind: close, rel_tol: 0.05}
+    note: >-
+      "when gamma = 0.96, the true value of learned predictions is equal to the time scale
+      25", i.e. T = 1 / (1 - gamma) from gamma = 1 - 1/T of Section II-B. A definitional
+      check: the notebook measures the time scale its GVF code uses (e.g. the true return of
+      a constant unit cumulant with that gamma) rather than typing 1/(1 - 0.96).
+  - id: p2.fig9.small_gamma_more_accurate
+    notebook: "03"
+    source: "Fig. 9 / Section IV-B"
+    claim: "Predictions with a smaller discount rate are learned more accurately than those with a larger one"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      Event cumulant (21) ('pegs hit the holes') at four discount rates (the paper does not
+      list them; the notebook states its four). Per seed: 1 if the normalised RMSE (error
+      divided by the true return's scale 1/(1 - gamma)) increases with gamma.
+  - id: p2.fig10.offpolicy_prediction_error_pi1
+    notebook: "03"
+    source: "Fig. 10(a) / Section IV-B"
+    claim: "Off-policy TD(lambda) learns force predictions for target policy pi1 (22) from behaviour-policy data accurately"
+    paper_value: null
+    unit: normalized
+    compare: {kind: at_most, threshold: 0.1}
+    note: >-
+      "accurate at most of the time steps". True values from rollouts that follow pi1 itself.
+      RMSE over the last 200 steps in normalised force units, threshold 0.1 as for Fig. 8.
+  - id: p2.fig10.error_grows_far_target
+    notebook: "03"
+    source: "Fig. 10(b) / Section IV-B"
+    claim: "The prediction error is larger for target policy pi2 (23), which is further from the behaviour policy, than for pi1"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Per seed: 1 if the RMSE for pi2 exceeds that for pi1 (same data, same learner)."
+  - id: p2.fig11.time_reduction_dqn
+    notebook: "03"
+    source: "Fig. 11(b) / Section IV-C1 / Abstract"
+    claim: "FLDVTSP-DQN decreases the assembly time by about 44% compared with DQN"
+    paper_value: 0.44
+    unit: fraction
+    compare: {kind: at_least, threshold: 0.22}
+    note: >-
+      Measured as (DQN steps - FLDVTSP-DQN steps) / DQN steps, means over the 30 evaluation
+      runs after 100 training episodes each (the paper's Fig. 11 axis "episode assembly
+      time" could also mean the training curve; we use the 30 evaluation runs that the text
+      describes just before it). at_least half the stated value (header). A failed run
+      counts with the 200-step cap.
+  - id: p2.fig11.more_reward_dqn
+    notebook: "03"
+    source: "Fig. 11(a) / Section IV-C1"
+    claim: "FLDVTSP-DQN obtains more reward per episode than DQN"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Per seed: 1 if the mean episode reward (11) over the evaluation runs is higher for FLDVTSP-DQN."
+  - id: p2.fig12.deeper_insertion_dqn
+    notebook: "03"
+    source: "Fig. 12(a) / Fig. 13 / Section IV-C1"
+    claim: "FLDVTSP-DQN reaches a deeper average insertion depth than DQN"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      "FLDVTSP-DQN can achieve an average deeper insertion depth"; compared at equal step
+      counts (the depth trajectories of Fig. 12(a)). Per seed: 1 if the mean depth over the
+      30 runs, averaged over the step index, is larger for FLDVTSP-DQN.
+  - id: p2.fig12.narrower_action_space_dqn
+    notebook: "03"
+    source: "Fig. 12(b) / Section IV-C1"
+    claim: "FLDVTSP-DQN explores a narrower region of the action space than DQN"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      The paper shows a t-SNE picture. We measure the spread of the executed Cartesian
+      commands u_t (e.g. the trace of their covariance) during training, not t-SNE, and
+      record 1 per seed if it is smaller for FLDVTSP-DQN.
+  - id: p2.fig13.within_safety_dqn
+    notebook: "03"
+    source: "Fig. 13 / Section IV-C1"
+    claim: "Both FLDVTSP-DQN and DQN complete the 30 evaluation assemblies within the safety threshold [80 N, 5 Nm]"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Per seed: 1 if no F/T sample of either method exceeds 80 N or 5 Nm in the 30 runs."
+  - id: p2.fig14.success_tight_fldvtsp_dqn
+    notebook: "03"
+    source: "Fig. 14 / Section IV-C1"
+    claim: "With the tight clearance (peg 29.98 mm, hole 30.00 mm) FLDVTSP-DQN succeeds in all 30 runs within 200 steps"
+    paper_value: 1.0
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+    note: "Policies trained at the 0.04 mm clearance, evaluated 30 times at 0.02 mm without retraining."
+  - id: p2.fig14.dqn_fails_sometimes_tight
+    notebook: "03"
+    source: "Fig. 14 / Section IV-C1"
+    claim: "With the tight clearance typical DQN sometimes does not finish within 200 steps (below 100% success)"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "The \"X succeeds where Y fails\" claim with p2.fig14.success_tight_fldvtsp_dqn. Per seed: 1 if DQN's success rate over the 30 runs is below 1."
+  - id: p2.fig14.less_time_tight_dqn
+    notebook: "03"
+    source: "Fig. 14(b) / Section IV-C1"
+    claim: "With the tight clearance FLDVTSP-DQN completes the assembly in less time than DQN"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "No percentage is given for DQN at the tight clearance. Per seed: 1 if the mean steps (failures at the cap) are fewer for FLDVTSP-DQN."
+  - id: p2.fig15.time_reduction_ddpg
+    notebook: "03"
+    source: "Fig. 15(b) / Section IV-C2 / Abstract"
+    claim: "FLDVTSP-DDPG decreases the assembly time by about 24% compared with DDPG"
+    paper_value: 0.24
+    unit: fraction
+    compare: {kind: at_least, threshold: 0.12}
+    note: "Same measure as p2.fig11.time_reduction_dqn (30 evaluation runs, action threshold b = 0.2). at_least half the stated value."
+  - id: p2.fig15.more_reward_ddpg
+    notebook: "03"
+    source: "Fig. 15(a) / Section IV-C2"
+    claim: "FLDVTSP-DDPG receives more reward per episode than DDPG"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+  - id: p2.fig16.deeper_insertion_ddpg
+    notebook: "03"
+    source: "Fig. 16(a) / Section IV-C2"
+    claim: "FLDVTSP-DDPG completes the search phase and reaches a deeper insertion depth than DDPG"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Per seed: 1 if FLDVTSP-DDPG finishes the search phase in every evaluation run and its mean depth (as in p2.fig12.deeper_insertion_dqn) is larger."
+  - id: p2.fig16.narrower_action_space_ddpg
+    notebook: "03"
+    source: "Fig. 16(b) / Section IV-C2"
+    claim: "FLDVTSP-DDPG explores a narrower region of the action space than DDPG"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Measured as for p2.fig12.narrower_action_space_dqn (spread of executed commands, not t-SNE)."
+  - id: p2.fig17.within_safety_ddpg
+    notebook: "03"
+    source: "Fig. 17 / Section IV-C2"
+    claim: "Both FLDVTSP-DDPG and DDPG stay within the safety threshold [80 N, 5 Nm] in the 30 evaluation runs"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+  - id: p2.fig17.smaller_force_ddpg
+    notebook: "03"
+    source: "Fig. 17 / Section IV-C2"
+    claim: "FLDVTSP-DDPG assembles with smaller assembly force than DDPG"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: "Per seed: 1 if the mean over runs of the peak |F| is smaller for FLDVTSP-DDPG."
+  - id: p2.fig18.success_tight_fldvtsp_ddpg
+    notebook: "03"
+    source: "Fig. 18 / Section IV-C2"
+    claim: "With the tight clearance FLDVTSP-DDPG succeeds in all 30 runs within 200 steps"
+    paper_value: 1.0
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p2.fig18.success_tight_ddpg
+    notebook: "03"
+    source: "Fig. 18 / Section IV-C2"
+    claim: "With the tight clearance typical DDPG also succeeds in all 30 runs within 200 steps"
+    paper_value: 1.0
+    unit: fraction
+    compare: {kind: close, tol: 0.1}
+  - id: p2.fig18.time_reduction_tight_ddpg
+    notebook: "03"
+    source: "Fig. 18(b) / Section IV-C2"
+    claim: "With the tight clearance FLDVTSP-DDPG decreases the assembly time by about 24.7% compared with DDPG"
+    paper_value: 0.247
+    unit: fraction
+    compare: {kind: at_least, threshold: 0.12}
+    note: "Same measure as p2.fig15.time_reduction_ddpg at the 0.02 mm clearance. at_least about half the stated value (0.1235 rounded to 0.12)."
+  - id: p2.fig18.more_reward_tight_ddpg
+    notebook: "03"
+    source: "Fig. 18(a) / Section IV-C2"
+    claim: "With the tight clearance FLDVTSP-DDPG receives more reward than DDPG"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+  - id: p2.fig19.fastest_vs_model_based
+    notebook: "03"
+    source: "Fig. 19 / Section IV-C3"
+    claim: "FLDVTSP-DDPG needs less assembly time than DDPG, Dyna-DDPG, BE-DDPG and GPS with a linear-Gaussian dynamic model"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      All trained with the same settings, each evaluated 100 times. Per seed: 1 if
+      FLDVTSP-DDPG's mean steps is the lowest of the five. If the notebook runs only some of
+      the baselines (GPS in particular), it records this claim for those and says which.
