@@ -100,7 +100,7 @@ def test_record_collect_and_report(tmp_path, claims_file):
     assert merged["runs"] == {"04_passive_compliance": {"seeds": 3}}
     claims_json, report = write_report(tmp_path, claims_file)
     text = report.read_text()
-    assert "| `p3.table2.success_1x` success at 1x | Table II | 1 | 0.98 ± " in text
+    assert "| `p3.table2.success_1x` success at 1x | Table II | 100% | 98% ± " in text
     assert "[png](figures/04_passive_compliance/table2.png)" in text
     assert "2/3 seeds" in text and "not yet run" in text
     first = claims_json.read_bytes()

@@ -225,19 +225,26 @@ def _fmt(x: float) -> str:
     if x == 0:
         return "0"
     ax = abs(x)
-    if ax >= 1000 or ax < 0.01:
-        return f"{x:.3g}"
-    return f"{x:.3f}".rstrip("0").rstrip(".") if ax < 10 else f"{x:.1f}"
+    if ax >= 100:
+        return f"{x:.0f}"
+    if ax < 0.01:
+        return f"{x:.2g}"
+    return f"{x:.{1 if ax >= 10 else 3}f}".rstrip("0").rstrip(".")
+
+
+def _value_text(x: float, unit: str) -> str:
+    """A value with its unit; fractions (success rates, reductions) shown as percent."""
+    if unit == "fraction":
+        return f"{_fmt(100.0 * x)}%"
+    return f"{_fmt(x)}{f' {unit}' if unit else ''}"
 
 
 def _paper_text(c: Claim) -> str:
-    kind = c.compare["kind"]
-    unit = f" {c.unit}" if c.unit and c.unit != "fraction" else ""
     if c.paper_value is None:
-        return "holds" if kind == "holds" else "—"
+        return "holds" if c.compare["kind"] == "holds" else "—"
     if isinstance(c.paper_value, (int, float)):
-        return f"{_fmt(float(c.paper_value))}{unit}"
-    return f"{c.paper_value}{unit}"
+        return _value_text(float(c.paper_value), c.unit)
+    return f"{c.paper_value} {c.unit}".strip()
 
 
 def _ours_text(c: Claim, e: dict[str, Any] | None) -> str:
@@ -245,11 +252,10 @@ def _ours_text(c: Claim, e: dict[str, Any] | None) -> str:
         return "—"
     if c.compare["kind"] == "holds":
         return f"{sum(1 for v in e['values'] if v)}/{e['n']} seeds"
-    unit = f" {c.unit}" if c.unit and c.unit != "fraction" else ""
     if e["ci95"] is None:
-        return f"{_fmt(e['mean'])}{unit} (n=1)"
+        return f"{_value_text(e['mean'], c.unit)} (n=1)"
     half = (e["ci95"][1] - e["ci95"][0]) / 2
-    return f"{_fmt(e['mean'])} ± {_fmt(half)}{unit} (n={e['n']})"
+    return f"{_value_text(e['mean'], c.unit)} ± {_value_text(half, c.unit)} (n={e['n']})"
 
 
 def _row(c: Claim, e: dict[str, Any] | None) -> dict[str, str]:

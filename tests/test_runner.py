@@ -1,0 +1,116 @@
+"""The runner's command-line contract, parameter validation, caching and error reporting."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from peginhole import paths
+from peginhole.config import NotebookConfig
+from peginhole.run import Run
+from peginhole.runner import RunnerError, discover, make_plan, parse_value, reproduce
+
+EXPECTED = {"01": "01_search_mlp", "02": "02_fuzzy_q_insert", "03": "03_gvf_fldvtsp",
+            "04": "04_passive_compliance"}
+
+
+def test_the_four_notebooks_are_discovered():
+    assert {k: p.stem for k, p in discover().items()} == EXPECTED
+
+
+@pytest.mark.parametrize("text, value", [("3", 3), ("0.5", 0.5), ("true", True),
+                                         ("[1, 2]", [1, 2]), ("dqn", "dqn")])
+def test_parse_value(text, value):
+    assert parse_value(text) == value
+
+
+def test_only_selects_and_rejects_unknown_numbers():
+    assert list(make_plan(only=["3"]).notebooks) == ["03"]
+    with pytest.raises(RunnerError, match=r"--only 07: no such notebook"):
+        make_plan(only=["07"])
+
+
+def test_unknown_and_reserved_parameters_are_rejected():
+    with pytest.raises(RunnerError, match=r"-p seedz: unknown parameter for notebook\(s\) 01"):
+        make_plan(only=["01"], params=[("seedz", "3")])
+    with pytest.raises(RunnerError, match=r"-p quick: set by the runner"):
+        make_plan(params=[("quick", "true")])
+
+
+def test_jobs_are_shared_between_notebooks_and_seeds():
+    plan = make_plan(jobs=4, only=["01", "02"])
+    assert plan.jobs == 2 and all(p["n_jobs"] == 2 for p in plan.parameters.values())
+    plan = make_plan(jobs=2, only=["03"], quick=True)
+    assert plan.jobs == 1 and plan.parameters["03"] == {"quick": True, "n_jobs": 2}
+    with pytest.raises(RunnerError, match=r"--jobs 0: must be >= 1"):
+        make_plan(jobs=0)
+
+
+def test_quick_runs_never_write_into_the_repository_results(tmp_path):
+    plan = make_plan(quick=True)
+    assert plan.results_dir == paths.QUICK_DIR / "results" and not plan.in_place
+    assert make_plan().in_place and make_plan().results_dir == paths.RESULTS_DIR
+    built = make_plan(build_dir=str(tmp_path), only=["01"])
+    assert not built.in_place
+    assert built.parameters["01"]["out_dir"] == str(tmp_path / "results")
+
+
+def test_a_bad_parameter_stops_the_notebook_with_one_line(tmp_path, capsys):
+    plan = make_plan(build_dir=str(tmp_path), only=["01"], jobs=1, quick=True)
+    plan.parameters["01"]["n_jobs"] = 0          # out of NotebookConfig's range [1, 64]
+    assert reproduce(plan, log=False) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert "01_search_mlp failed in cell [" in err[0]
+    assert "ParameterError: n_jobs = 0 is out of range: allowed [1, 64]" in err[0]
+
+
+def test_cli_reports_bad_command_lines_in_one_line():
+    out = subprocess.run([sys.executable, "-m", "peginhole", "reproduce", "--only", "09"],
+                         capture_output=True, text=True)
+    assert out.returncode == 2
+    assert out.stderr.strip() == "error: --only 09: no such notebook (have 01, 02, 03, 04)"
+
+
+def test_cached_stage_is_computed_once_and_fresh_clears_it(tmp_path):
+    calls = tmp_path / "calls.txt"
+
+    def expensive(seed, size):
+        with open(calls, "a") as fh:
+            fh.write(f"{seed}\n")
+        return [seed] * size
+
+    cfg = NotebookConfig.create(quick=True, out_dir=str(tmp_path / "results"),
+                                cache_dir=str(tmp_path / "cache"))
+    run = Run("01_search_mlp", cfg)
+    f = run.cached(expensive)
+    assert f(seed=1, size=3) == [1, 1, 1] and f(seed=1, size=3) == [1, 1, 1]
+    assert f(seed=2, size=3) == [2, 2, 2]
+    assert calls.read_text().split() == ["1", "2"]            # the repeat came from disk
+    again = Run("01_search_mlp", cfg).cached(expensive)        # an interrupted run resumes
+    assert again(seed=1, size=3) == [1, 1, 1]
+    assert calls.read_text().split() == ["1", "2"]
+    plan = make_plan(build_dir=str(tmp_path), only=["01"], jobs=1, quick=True)
+    assert (tmp_path / "cache" / "01_search_mlp").exists()
+    assert reproduce(plan, fresh=True, log=False) == 0
+    again = Run("01_search_mlp", cfg).cached(expensive)
+    assert again(seed=1, size=3) == [1, 1, 1]
+    assert calls.read_text().split() == ["1", "2", "1"]       # --fresh recomputed it
+
+
+def test_map_seeds_keeps_order_in_parallel(tmp_path):
+    cfg = NotebookConfig.create(n_jobs=2, out_dir=str(tmp_path), cache_dir=str(tmp_path / "c"))
+    run = Run("01_search_mlp", cfg)
+    assert run.map_seeds(_square, [3, 1, 2], offset=1) == [10, 2, 5]
+
+
+def _square(seed, offset):
+    return seed * seed + offset
+
+
+def test_run_writes_params_beside_claims(tmp_path):
+    cfg = NotebookConfig.create(quick=True, out_dir=str(tmp_path))
+    Run("02_fuzzy_q_insert", cfg)
+    doc = json.loads((tmp_path / "claims" / "02_fuzzy_q_insert.json").read_text())
+    assert doc == {"notebook": "02_fuzzy_q_insert", "params": {"quick": True}, "claims": {}}
