@@ -1,0 +1,137 @@
+"""The real claim ledger ``data/paper_claims.yaml``: schema, id conventions and the
+tolerance conventions its header comment promises."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import pytest
+import yaml
+
+from peginhole import paths
+from peginhole.ledger import load_claims, verdict
+
+# Other work already records against these ids.
+REQUIRED_IDS = ("p1.table1.accuracy", "p1.fig10.steps_reduction",
+                "p2.fig11.time_reduction_dqn", "p3.table2.success_2x")
+PAPER_NOTEBOOKS = {"p1": {"01", "02"}, "p2": {"03"}, "p3": {"04"}}
+# The file holds 27 / 25 / 34 claims; a margin allows merging a few, not losing a table.
+MIN_CLAIMS = {"p1": 22, "p2": 20, "p3": 28}
+ID_PATTERN = re.compile(r"^p[123](\.[a-z0-9_]+){2,}$")
+
+
+@pytest.fixture(scope="module")
+def doc():
+    with open(paths.CLAIMS_YAML, encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+@pytest.fixture(scope="module")
+def claims():
+    return load_claims()
+
+
+def test_loader_accepts_the_file_and_keeps_every_entry(doc, claims):
+    raw_ids = [c["id"] for c in doc["claims"]]
+    assert len(raw_ids) == len(set(raw_ids)), "duplicate claim ids"
+    assert list(claims) == raw_ids
+
+
+def test_required_ids_exist(claims):
+    missing = [cid for cid in REQUIRED_IDS if cid not in claims]
+    assert not missing, f"missing required claim ids: {missing}"
+
+
+def test_ids_follow_pattern_and_start_with_their_paper(claims):
+    bad = [cid for cid in claims if not ID_PATTERN.match(cid)]
+    assert not bad, f"ids not of the form <paper>.<source>.<what>: {bad}"
+    assert {c.paper for c in claims.values()} == set(PAPER_NOTEBOOKS)
+
+
+def test_notebooks_match_papers(doc, claims):
+    wrong = [(c.id, c.notebook) for c in claims.values()
+             if c.notebook not in PAPER_NOTEBOOKS[c.paper]]
+    assert not wrong, f"claims filed under another paper's notebook: {wrong}"
+    for paper, meta in doc["papers"].items():
+        assert set(meta["notebooks"]) == PAPER_NOTEBOOKS[paper], paper
+    # every notebook has something to measure
+    assert {c.notebook for c in claims.values()} == {"01", "02", "03", "04"}
+
+
+def test_each_paper_has_enough_claims(claims):
+    for paper, minimum in MIN_CLAIMS.items():
+        n = sum(1 for c in claims.values() if c.paper == paper)
+        assert n >= minimum, f"{paper} has only {n} claims (expected >= {minimum})"
+
+
+def test_close_claims_have_numeric_paper_values(claims):
+    for c in claims.values():
+        if c.compare["kind"] == "close":
+            assert isinstance(c.paper_value, (int, float)) and not isinstance(c.paper_value, bool), c.id
+            assert math.isfinite(c.paper_value), c.id
+
+
+def test_qualitative_claims_have_no_paper_value(claims):
+    for c in claims.values():
+        if c.compare["kind"] == "holds":
+            assert c.paper_value is None, f"{c.id}: a 'holds' claim has no paper value"
+
+
+def test_thresholds_are_numbers(claims):
+    for c in claims.values():
+        if c.compare["kind"] in ("at_least", "at_most"):
+            assert isinstance(c.compare["threshold"], (int, float)), c.id
+
+
+def test_fractions_lie_in_unit_interval(claims):
+    for c in claims.values():
+        if c.unit != "fraction":
+            continue
+        if c.paper_value is not None:
+            assert 0.0 <= c.paper_value <= 1.0, f"{c.id}: {c.paper_value} is not a fraction"
+        if "threshold" in c.compare:
+            assert 0.0 <= c.compare["threshold"] <= 1.0, c.id
+
+
+def test_success_rate_tolerances_follow_the_header_rule(claims):
+    """+-0.1 near 0 or 1, +-0.15 for intermediate rates (binomial SE of 50 tests)."""
+    rates = [c for c in claims.values()
+             if c.compare["kind"] == "close" and c.unit == "fraction" and "success" in c.id]
+    assert len(rates) >= 20
+    for c in rates:
+        extreme = c.paper_value >= 0.9 or c.paper_value <= 0.1
+        assert c.compare["tol"] == (0.1 if extreme else 0.15), c.id
+
+
+def test_reductions_are_tested_at_half_the_stated_value(claims):
+    """Header rule: a stated X% reduction/increase is 'at_least' X/2 (rounded to 0.005)."""
+    changes = [c for c in claims.values() if re.search(r"(reduction|increase)", c.id)]
+    assert {"p1.fig10.steps_reduction", "p2.fig11.time_reduction_dqn"} <= {c.id for c in changes}
+    for c in changes:
+        assert c.compare["kind"] == "at_least", c.id
+        assert abs(c.compare["threshold"] - c.paper_value / 2) <= 0.005, c.id
+
+
+def test_verdicts_on_real_claims_behave_as_documented(claims):
+    two_x = claims["p3.table2.success_2x"]  # paper 0.9, tol 0.1
+    assert verdict(two_x, [0.9, 0.88, 0.92]) == "reproduced"
+    assert verdict(two_x, [0.5, 0.52, 0.48]) == "not reproduced"
+    dqn = claims["p2.fig11.time_reduction_dqn"]  # at least 0.22
+    assert verdict(dqn, [0.40, 0.45, 0.42]) == "reproduced"
+    assert verdict(dqn, [-0.05, 0.0, 0.02]) == "not reproduced"
+
+
+def test_table_cells_are_all_present(claims):
+    """Every result cell of the tables that carry results has its claim."""
+    labels = ("up", "down", "left", "right")
+    table1 = {f"p1.table1.{m}_{lab}" for m in ("precision", "recall", "f1") for lab in labels}
+    table2 = {f"p3.table2.success_{k}x" for k in (1, 2, 3, 4, 8)}
+    table3 = ({f"p3.table3.success_sigma001_{k}x" for k in (1, 2, 3, 4)}
+              | {f"p3.table3.success_sigma{s}_{k}x" for s in ("002", "004") for k in (1, 2)})
+    table4 = {f"p3.table4.success_10hz_{k}x" for k in (1, 2, 3)}
+    missing = sorted((table1 | table2 | table3 | table4) - set(claims))
+    assert not missing, f"table cells without a claim: {missing}"
+    assert claims["p1.table1.recall_down"].paper_value == 0.91
+    assert claims["p3.table3.success_sigma004_1x"].paper_value == 0.82
+    assert claims["p3.table4.success_10hz_3x"].paper_value == 0.46
