@@ -162,6 +162,9 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
             shutil.rmtree(plan.cache_dir / path.stem, ignore_errors=True)
     tasks = [(key, path, plan.executed_dir / path.name, plan.parameters[key])
              for key, path in plan.notebooks.items()]
+    # longest first (by the last recorded run), so parallel notebooks finish close together
+    last = _read_timings(plan.results_dir)
+    tasks.sort(key=lambda t: -last.get(t[1].stem, 0.0))
     print(f"peginhole: running {len(tasks)} notebook(s) "
           f"({'quick' if plan.quick else 'full'} budgets, {plan.jobs} at a time) "
           f"-> {plan.results_dir}", flush=True)
@@ -191,10 +194,15 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
     return 1 if failed else 0
 
 
+def _read_timings(results_dir: Path) -> dict[str, Any]:
+    path = results_dir / "timings.json"
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
 def _write_timings(results_dir: Path, timings: dict[str, float]) -> None:
     """Wall-clock seconds per notebook of the latest run (merged with earlier runs)."""
     path = results_dir / "timings.json"
-    old = json.loads(path.read_text()) if path.exists() else {}
+    old = _read_timings(results_dir)
     old.update(timings)
     old["_machine"] = f"{os.cpu_count()} cores"
     path.write_text(json.dumps(old, indent=1, sort_keys=True) + "\n")
@@ -207,8 +215,7 @@ def update_readme(readme: Path, results_dir: Path) -> None:
     text = readme.read_text(encoding="utf-8")
     if README_START not in text or README_END not in text:
         return
-    timings_path = results_dir / "timings.json"
-    timings = json.loads(timings_path.read_text()) if timings_path.exists() else {}
+    timings = _read_timings(results_dir)
     lines = ["", "Wall-clock time of the latest full run on this machine "
              f"({timings.get('_machine', '?')}), from `results/timings.json`:", "",
              "| notebook | full run |", "|---|---|"]
