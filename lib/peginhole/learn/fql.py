@@ -106,7 +106,8 @@ class FuzzyQLearner:
             raise ParameterError(f"{name}: rng must be a numpy Generator, got {type(rng).__name__}")
         a = np.asarray(actions, dtype=float)
         if a.ndim != 1 or a.size < 1 or not np.all(np.isfinite(a)):
-            raise ParameterError(f"{name}: actions must be a non-empty 1-D sequence of finite numbers, got {actions!r}")
+            raise ParameterError(
+                f"{name}: actions must be a non-empty 1-D sequence of finite numbers, got {actions!r}")
         _check_open_closed(f"{name}: learning_rate", learning_rate, 0.0, 1.0)
         _check_number(f"{name}: discount", discount)
         if not 0.0 <= discount < 1.0:
@@ -207,7 +208,8 @@ class FuzzyQLearner:
         x = np.asarray(x, dtype=float)
         if x.shape != (self.rule_base.n_inputs,):
             names = ", ".join(s.name for s in self.rule_base.inputs)
-            raise ParameterError(f"{self.name}: state must be a vector of {self.rule_base.n_inputs} inputs ({names}), got shape {x.shape}")
+            raise ParameterError(f"{self.name}: state must be a vector of {self.rule_base.n_inputs} "
+                                 f"inputs ({names}), got shape {x.shape}")
         return self.rule_base.firing(x)
 
     def __repr__(self) -> str:
@@ -236,7 +238,8 @@ class DirectionalFQL:
     @classmethod
     def build(cls, input_ranges: Mapping[str, Sequence[tuple[float, float]]], *,
               rng: np.random.Generator, n_sets: int = 5,
-              actions: Sequence[float] = PAPER_ACTIONS, input_names: Mapping[str, Sequence[str]] | None = None,
+              actions: Sequence[float] = PAPER_ACTIONS,
+              input_names: Mapping[str, Sequence[str]] | None = None,
               **learner_kwargs) -> DirectionalFQL:
         """Learners with ``n_sets`` uniform triangular sets on each input range.
 
@@ -296,10 +299,12 @@ class DirectionalFQL:
                terminal: bool = False) -> np.ndarray:
         """Eqs. 5-7 for every direction; ``rewards`` is one per direction or one shared scalar."""
         next_states = self._states(next_states)
-        r = np.broadcast_to(np.asarray(rewards, dtype=float), (len(self),)) if np.ndim(rewards) == 0 \
-            else np.asarray(rewards, dtype=float)
+        r = np.asarray(rewards, dtype=float)
+        if r.ndim == 0:
+            r = np.full(len(self), float(r))
         if r.shape != (len(self),):
-            raise ParameterError(f"rewards must be a scalar or {len(self)} values ({', '.join(self.names)}), got shape {r.shape}")
+            raise ParameterError(f"rewards must be a scalar or {len(self)} values "
+                                 f"({', '.join(self.names)}), got shape {r.shape}")
         return np.array([lr.update(ri, s, terminal)
                          for lr, ri, s in zip(self.learners.values(), r, next_states)])
 
@@ -314,7 +319,8 @@ class DirectionalFQL:
                 raise ParameterError(f"states has no entry for direction {missing[0]!r}")
             return [np.asarray(states[n], dtype=float) for n in self.names]
         if len(states) != len(self):
-            raise ParameterError(f"states must hold one state per direction ({', '.join(self.names)}), got {len(states)}")
+            raise ParameterError(f"states must hold one state per direction "
+                                 f"({', '.join(self.names)}), got {len(states)}")
         return [np.asarray(s, dtype=float) for s in states]
 
 
@@ -323,9 +329,11 @@ def state_inputs(twist: np.ndarray | Sequence[float], wrench: np.ndarray | Seque
 
     Section IV-B gives the state of ``B_d^rx`` as ``{V_rx, M_x}`` and says "the other
     directions' parameters are similar"; read literally, direction ``j`` uses its own velocity
-    and its own wrench component: ``{V_x, F_x}``, ..., ``{V_rz, M_z}``. (Fig. 5 lists the
-    force/moment inputs of the *reward* system per direction: see
-    :func:`peginhole.learn.fuzzy_reward.fig5_inputs`.)
+    and its own wrench component: ``{V_x, F_x}``, ..., ``{V_rz, M_z}``. Fig. 5 lists the
+    force/moment inputs of the *reward* system per direction
+    (:func:`peginhole.learn.fuzzy_reward.fig5_inputs`); direction ``j``'s own wrench
+    component is always one of its two Fig. 5 inputs (``B_d^rx``: ``F_y, M_x``), so this
+    reading agrees with both passages.
 
     Args:
         twist: ``[Vx, Vy, Vz, Vrx, Vry, Vrz]`` in [m/s] and [rad/s].
@@ -334,7 +342,8 @@ def state_inputs(twist: np.ndarray | Sequence[float], wrench: np.ndarray | Seque
     v = np.asarray(twist, dtype=float)
     f = np.asarray(wrench, dtype=float)
     if v.shape != (6,) or f.shape != (6,):
-        raise ParameterError(f"twist and wrench must have 6 components each, got shapes {v.shape} and {f.shape}")
+        raise ParameterError(
+            f"twist and wrench must have 6 components each, got shapes {v.shape} and {f.shape}")
     return np.stack([v, f], axis=1)
 
 

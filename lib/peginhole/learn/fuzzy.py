@@ -53,7 +53,8 @@ class TriangularSets:
                  labels: Sequence[str] | None = None) -> None:
         c = np.asarray(centres, dtype=float)
         if c.ndim != 1 or c.size < 2:
-            raise ParameterError(f"{name}: centres must be a 1-D sequence of at least 2 numbers, got {centres!r}")
+            raise ParameterError(
+                f"{name}: centres must be a 1-D sequence of at least 2 numbers, got {centres!r}")
         if not np.all(np.isfinite(c)):
             raise ParameterError(f"{name}: centres must be finite, got {centres!r}")
         if not np.all(np.diff(c) > 0):
@@ -200,6 +201,8 @@ def _finite(x: np.ndarray | float, name: str) -> np.ndarray:
     except (TypeError, ValueError):
         raise ParameterError(f"{name} = {x!r} must be a number or an array of numbers") from None
     if not np.all(np.isfinite(a)):
-        raise ParameterError(f"{name} must be finite, got {x!r}" if a.ndim == 0
-                             else f"{name} must be finite (it has {np.count_nonzero(~np.isfinite(a))} non-finite entries)")
+        if a.ndim == 0:
+            raise ParameterError(f"{name} must be finite, got {x!r}")
+        n_bad = np.count_nonzero(~np.isfinite(a))
+        raise ParameterError(f"{name} must be finite (it has {n_bad} non-finite entries)")
     return a

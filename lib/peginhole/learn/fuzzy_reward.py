@@ -234,9 +234,9 @@ class FuzzyReward:
         """Eq. 8 for step ``k``: ``r2``, plus ``r1`` if the episode ends successfully here."""
         if not isinstance(success, (bool, np.bool_)):
             raise ParameterError(f"success = {success!r} must be True or False")
-        bonus = self.r1(k) if success else 0.0
+        bonus = self.r1(k)  # validates k whether or not the episode succeeded
         if not success:
-            self.r1(k)  # same contract on k either way
+            bonus = 0.0
         return self.r2(depth, step, force, moment) + bonus
 
     def __repr__(self) -> str:
@@ -250,8 +250,10 @@ def _finite(x: np.ndarray | float, name: str) -> np.ndarray:
     except (TypeError, ValueError):
         raise ParameterError(f"{name} = {x!r} must be a number or an array of numbers") from None
     if not np.all(np.isfinite(a)):
-        raise ParameterError(f"{name} must be finite, got {x!r}" if a.ndim == 0
-                             else f"{name} must be finite (it has {np.count_nonzero(~np.isfinite(a))} non-finite entries)")
+        if a.ndim == 0:
+            raise ParameterError(f"{name} must be finite, got {x!r}")
+        n_bad = np.count_nonzero(~np.isfinite(a))
+        raise ParameterError(f"{name} must be finite (it has {n_bad} non-finite entries)")
     return a
 
 
