@@ -70,6 +70,24 @@ def test_toy_mdp_converges_to_the_optimal_q_values_and_action():
     assert np.all(learner.q[others] == 0.0)
 
 
+def test_continuous_state_learns_a_state_dependent_damping():
+    # states between the set centres fire several rules that share the credit of one
+    # global action; the reward asks for low damping at small v and high damping at large v
+    learner = FuzzyQLearner(paper_rule_base(), PAPER_ACTIONS, rng=np.random.default_rng(4),
+                            epsilon=0.2)
+    data = np.random.default_rng(9)
+    x = data.uniform(0.0, 1.0, size=2)
+    for _ in range(2000):  # robust: 1500 suffice for seeds 0-5
+        u = learner.act(x)
+        target = 50.0 + 50.0 * x[0]  # [same unit as the actions]
+        x_next = data.uniform(0.0, 1.0, size=2)
+        learner.update(-abs(u - target) / 50.0, x_next)
+        x = x_next
+    for v in (0.0, 0.5, 1.0):
+        for m in (0.0, 1.0):
+            assert learner.greedy([v, m]) == pytest.approx(50.0 + 50.0 * v), (v, m)
+
+
 def test_greedy_choice_and_eq5_use_the_true_maximum():
     s = TriangularSets([0.0, 1.0], name="x")
     learner = FuzzyQLearner(RuleBase([s]), PAPER_ACTIONS, rng=np.random.default_rng(0),
