@@ -1,0 +1,244 @@
+"""Figures of the hole search (notebook 01; paper 000, Table 1 and Fig 8).
+
+Axes-level helpers take an ``ax`` and return it; figure-level helpers return the figure.
+Nothing is shown or saved here: the notebook calls ``run.savefig``. Lengths are plotted in mm.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.patches import Circle, Patch
+
+from peginhole.config import ParameterError
+from peginhole.learn.direction_mlp import (
+    DIRECTIONS, LABEL_NAMES, N_LABELS, PAPER_ACCURACY, PAPER_TABLE1, DirectionField, DirectionMetrics,
+)
+from peginhole.plotting import bars_beside_paper, mean_ci, plt
+
+MM = 1e3  # [mm/m] plotting scale
+LABEL_COLOURS = ("#4477aa", "#ee6677", "#228833", "#ccbb44")  # up, down, left, right (colour-blind safe)
+QUADRANT_TITLES = ("(a) left-up", "(b) right-up", "(c) left-down", "(d) right-down")
+
+
+def _label_cmap():
+    return ListedColormap(LABEL_COLOURS), BoundaryNorm(np.arange(-0.5, N_LABELS), N_LABELS)
+
+
+def plot_confusion(ax, confusion, *, normalise: bool = True, title: str = "confusion matrix"):
+    """Confusion matrix (rows = true move, columns = predicted move), counts in the cells.
+
+    Args:
+        confusion: a ``(4, 4)`` count array or a :class:`DirectionMetrics`.
+        normalise: colour by the row-normalised fraction (recall per true label).
+    """
+    cm = confusion.confusion if isinstance(confusion, DirectionMetrics) else np.asarray(confusion)
+    if cm.shape != (N_LABELS, N_LABELS):
+        raise ParameterError(f"confusion must be {N_LABELS}x{N_LABELS}, got shape {cm.shape}")
+    rows = cm.sum(axis=1, keepdims=True)
+    shown = cm / np.maximum(rows, 1) if normalise else cm
+    im = ax.imshow(shown, cmap="Blues", vmin=0, vmax=1 if normalise else None)
+    for i in range(N_LABELS):
+        for j in range(N_LABELS):
+            frac = shown[i, j] / (shown.max() or 1)
+            ax.text(j, i, f"{int(cm[i, j])}" + (f"\n{shown[i, j]:.2f}" if normalise else ""),
+                    ha="center", va="center", fontsize=8, color="white" if frac > 0.6 else "black")
+    ax.set_xticks(range(N_LABELS), LABEL_NAMES)
+    ax.set_yticks(range(N_LABELS), LABEL_NAMES)
+    ax.set_xlabel("predicted move")
+    ax.set_ylabel("true move")
+    ax.set_title(title)
+    ax.grid(False)
+    ax.figure.colorbar(im, ax=ax, fraction=0.046, pad=0.04,
+                       label="fraction of true label" if normalise else "samples")
+    return ax
+
+
+def plot_direction_field(ax, field: DirectionField, *, arrows_every: int = 5, show_errors: bool = True,
+                         hole_radius: float | None = None, title: str = "predicted move over the grid"):
+    """Predicted move at every grid node as coloured cells, with arrows on a coarser lattice.
+
+    Misclassified nodes are hatched when ``show_errors``; the paper's diagonal boundaries are
+    drawn dashed; ``hole_radius`` [m] draws the hole's rim.
+    """
+    if arrows_every < 0:
+        raise ParameterError(f"arrows_every = {arrows_every!r} must be >= 0 (0 = no arrows)")
+    cmap, norm = _label_cmap()
+    x, y = field.x * MM, field.y * MM
+    pred = np.ma.masked_less(field.predicted, 0)
+    dx = (x[1] - x[0]) if x.size > 1 else 1.0
+    dy = (y[1] - y[0]) if y.size > 1 else 1.0
+    extent = (x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2)
+    ax.imshow(pred, origin="lower", extent=extent, cmap=cmap, norm=norm, interpolation="nearest")
+    if show_errors:
+        wrong = (field.count > 0) & (field.predicted != field.true)
+        ax.contourf(x, y, wrong.astype(float), levels=[0.5, 1.5], colors="none", hatches=["xxxx"])
+    if arrows_every:
+        sl = (slice(None, None, arrows_every), slice(None, None, arrows_every))
+        gx, gy = np.meshgrid(x, y)
+        lab = field.predicted[sl]
+        ok = lab >= 0
+        d = DIRECTIONS[np.where(ok, lab, 0)]
+        ax.quiver(gx[sl][ok], gy[sl][ok], d[..., 0][ok], d[..., 1][ok], pivot="mid",
+                  scale=30, width=0.004, color="k", alpha=0.7)
+    lim = max(abs(extent[0]), abs(extent[1]), abs(extent[2]), abs(extent[3]))
+    ax.plot([-lim, lim], [-lim, lim], "k--", lw=0.7)
+    ax.plot([-lim, lim], [lim, -lim], "k--", lw=0.7)
+    if hole_radius is not None:
+        ax.add_patch(Circle((0, 0), hole_radius * MM, fill=False, ec="k", lw=1.2))
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.set_aspect("equal")
+    ax.set_xlabel("peg offset Px [mm]")
+    ax.set_ylabel("peg offset Py [mm]")
+    ax.set_title(title)
+    ax.grid(False)
+    handles = [Patch(color=c, label=f"{k} {n}") for k, (c, n) in enumerate(zip(LABEL_COLOURS, LABEL_NAMES))]
+    if show_errors:
+        handles.append(Patch(facecolor="none", edgecolor="k", hatch="xxxx", label="wrong"))
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, fontsize=8)
+    return ax
+
+
+def plot_search_trajectories(results: Sequence, *, hole_xy=(0.0, 0.0), hole_radius: float | None = None,
+                             titles: Sequence[str] = QUADRANT_TITLES, kind: str = "plane"):
+    """Four searches, one per quadrant, in the style of paper 000's Fig 8.
+
+    Args:
+        results: four :class:`peginhole.control.search.SearchResult` (or anything with
+            ``trajectory``, ``drops``, ``steps`` and ``success``), in the order of ``titles``.
+        hole_xy, hole_radius: the hole centre and radius [m], drawn in the plane view.
+        kind: ``"plane"`` (xy path over the plate) or ``"steps"`` (x, y and drop against the
+            search step, as the paper's Fig 8 plots position over the search).
+    """
+    results = list(results)
+    if len(results) != 4 or len(titles) != 4:
+        raise ParameterError(f"results and titles must each hold 4 searches (one per quadrant), "
+                             f"got {len(results)} and {len(titles)}")
+    if kind not in ("plane", "steps"):
+        raise ParameterError(f"kind = {kind!r} is not allowed: choose plane, steps")
+    fig, axes = plt.subplots(2, 2, figsize=(9, 8) if kind == "plane" else (10, 6.5), constrained_layout=True)
+    hole = np.asarray(hole_xy, dtype=float) * MM
+    for ax, res, title in zip(axes.ravel(), results, titles):
+        traj = np.asarray(res.trajectory) * MM
+        outcome = f"{'success' if res.success else 'no success'} in {res.steps} steps"
+        if kind == "plane":
+            ax.plot(traj[:, 0], traj[:, 1], "-", color="0.3", lw=1)
+            ax.plot(traj[:, 0], traj[:, 1], ".", color="C0", ms=4)
+            ax.plot(*traj[0], "o", color="C2", ms=7, label="start")
+            ax.plot(*traj[-1], "s" if res.success else "x", color="C3", ms=7, label="end")
+            if hole_radius is not None:
+                ax.add_patch(Circle(hole, hole_radius * MM, fill=False, ec="k", lw=1.2, label="hole"))
+            ax.plot(*hole, "k+", ms=8)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_xlabel("x [mm]")
+            ax.set_ylabel("y [mm]")
+        else:
+            k = np.arange(traj.shape[0])
+            ax.step(k, traj[:, 0] - hole[0], where="post", label="x − hole [mm]")
+            ax.step(k, traj[:, 1] - hole[1], where="post", label="y − hole [mm]")
+            ax.plot(k, np.asarray(res.drops) * MM, "k:", label="drop [mm]")
+            ax.axhline(0.0, color="0.5", lw=0.7)
+            ax.set_xlabel("search step")
+            ax.set_ylabel("[mm]")
+        ax.set_title(f"{title}: {outcome}", fontsize=10)
+    axes.ravel()[0].legend(frameon=False, fontsize=8)
+    return fig
+
+
+def plot_table1(metrics: DirectionMetrics | Sequence[DirectionMetrics]):
+    """Table 1 of paper 000 beside ours: precision, recall and F1 per label, plus accuracy.
+
+    With several :class:`DirectionMetrics` (one per seed) ours is the mean with a 95% CI and
+    dots per seed.
+    """
+    runs = [metrics] if isinstance(metrics, DirectionMetrics) else list(metrics)
+    if not runs or not all(isinstance(m, DirectionMetrics) for m in runs):
+        raise ParameterError("metrics must be a DirectionMetrics or a non-empty list of them")
+    fig, axes = plt.subplots(1, 4, figsize=(13, 3.4), constrained_layout=True,
+                             gridspec_kw={"width_ratios": [4, 4, 4, 1.6]})
+    names = [f"{k} {n}" for k, n in enumerate(LABEL_NAMES)]
+    for j, (ax, what) in enumerate(zip(axes[:3], ("precision", "recall", "f1"))):
+        ours = [[getattr(m, what)[k] for m in runs] for k in range(N_LABELS)]
+        bars_beside_paper(ax, names, ours, PAPER_TABLE1[:, j].tolist(), ylabel="F1" if what == "f1" else what)
+        ax.set_ylim(0, 1.25)
+        ax.tick_params(axis="x", labelsize=8)
+        if j:
+            ax.get_legend().remove()
+        else:
+            ax.legend(frameon=False, loc="upper center", ncol=2, fontsize=8)
+    bars_beside_paper(axes[3], ["accuracy"], [[m.accuracy for m in runs]], [PAPER_ACCURACY], ylabel="accuracy")
+    axes[3].set_ylim(0, 1.25)
+    axes[3].get_legend().remove()
+    fig.suptitle(f"Table 1: held-out metrics, ours ({len(runs)} seed{'s' if len(runs) > 1 else ''}) beside the paper")
+    return fig
+
+
+def plot_outcomes_over_starts(ax, starts, success, *, steps=None, hole_radius: float | None = None,
+                              title: str = "search outcome by start offset"):
+    """Start offsets [m] coloured by steps to success; failures as red crosses.
+
+    Shows which regions of the grid a strategy fails from (e.g. far out, where the peg sits
+    fully on the surface and the moments carry no direction).
+    """
+    starts = np.asarray(starts, dtype=float) * MM
+    success = np.asarray(success, dtype=bool)
+    if starts.ndim != 2 or starts.shape[1] != 2 or success.shape != (starts.shape[0],):
+        raise ParameterError(f"starts must be (n, 2) and success (n,), got {starts.shape} and {success.shape}")
+    if steps is not None:
+        steps = np.asarray(steps, dtype=float)
+        sc = ax.scatter(starts[success, 0], starts[success, 1], c=steps[success], s=14, cmap="viridis")
+        ax.figure.colorbar(sc, ax=ax, label="steps to success")
+    else:
+        ax.scatter(starts[success, 0], starts[success, 1], s=14, color="C2", label="success")
+    ax.scatter(starts[~success, 0], starts[~success, 1], marker="x", s=18, color="C3",
+               label=f"failed ({int((~success).sum())}/{success.size})")
+    if hole_radius is not None:
+        ax.add_patch(Circle((0, 0), hole_radius * MM, fill=False, ec="k", lw=1.2))
+    ax.set_aspect("equal")
+    ax.set_xlabel("start x − hole [mm]")
+    ax.set_ylabel("start y − hole [mm]")
+    ax.set_title(title)
+    ax.legend(fontsize=8, loc="upper left", framealpha=0.8)
+    return ax
+
+
+def plot_strategy_comparison(axes, per_strategy: Mapping[str, Sequence[Sequence]]):
+    """Success rate and steps to success per strategy, mean and 95% CI over seeds.
+
+    Args:
+        axes: two axes (success rate, steps to success).
+        per_strategy: ``{name: [results of seed 0, results of seed 1, ...]}``, each seed's entry
+            a list of :class:`~peginhole.control.search.SearchResult` over the same starts.
+    """
+    if len(axes) != 2:
+        raise ParameterError("axes must be two axes: success rate, steps to success")
+    if not per_strategy:
+        raise ParameterError("per_strategy must name at least one strategy")
+    names = list(per_strategy)
+    x = np.arange(len(names))
+    for i, name in enumerate(names):
+        seeds = per_strategy[name]
+        rate = np.array([np.mean([r.success for r in seed]) for seed in seeds])
+        steps = np.array([np.mean([r.steps for r in seed if r.success]) if any(r.success for r in seed)
+                          else np.nan for seed in seeds])
+        for ax, vals in zip(axes, (rate, steps)):
+            vals = vals[np.isfinite(vals)]
+            if vals.size == 0:
+                continue
+            m, h = mean_ci(vals[:, None])
+            ax.bar(i, m[0], yerr=h[0], capsize=4, color=f"C{i}")
+            ax.plot(np.full(vals.size, i), vals, "k.", ms=3, alpha=0.6)
+    axes[0].set_ylabel("success rate")
+    axes[0].set_ylim(0, 1.05)
+    axes[1].set_ylabel("mean steps to success")
+    for ax in axes:
+        ax.set_xticks(x, names)
+    return axes
+
+
+__all__ = ["LABEL_COLOURS", "QUADRANT_TITLES", "plot_confusion", "plot_direction_field",
+           "plot_outcomes_over_starts", "plot_search_trajectories", "plot_strategy_comparison",
+           "plot_table1"]
