@@ -237,6 +237,21 @@ def test_model_predicts_from_a_wrench(trained):
         model.predict_features(np.full((2, 4), np.nan))
 
 
+def test_held_out_split_is_tied_to_the_training_data(trained):
+    ds, model = trained
+    other = toy_dataset(np.random.default_rng(99))
+    with pytest.raises(ParameterError, match="split = 'test' needs the dataset the model was trained on"):
+        evaluate(model, other)
+    assert evaluate(model, other, split="all").confusion.sum() == len(other)
+
+
+def test_quadrant_means_of_the_toy_moments_point_round_the_hole():
+    ds = toy_dataset(np.random.default_rng(6), noise=0.0)
+    q = ds.quadrant_means()
+    # toy model M = c Fz (Py, -Px): quadrant (+,+) gives (+, -), (-,+) (+, +), ...
+    np.testing.assert_array_equal(np.sign(q), [[1, -1], [1, 1], [-1, 1], [-1, -1]])
+
+
 def test_training_rejects_bad_input(trained):
     ds, _ = trained
     with pytest.raises(ParameterError, match="seed"):

@@ -28,11 +28,19 @@ move[3] = +x``), so Table 1's label numbers are read in that order too.
 
 from __future__ import annotations
 
+import hashlib
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.metrics import confusion_matrix, precision_recall_fscore_support
+from sklearn.model_selection import train_test_split
+from sklearn.neural_network import MLPClassifier
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
 from peginhole.config import ParameterError, check_range
 from peginhole.seeding import spawn_seeds
@@ -143,6 +151,10 @@ class DirectionDataset:
             ``Px, Py`` by :func:`direction_labels`.
         meta: free-form provenance (e.g. seed, grid spacing, noise model) saved with the data;
             values must be numbers or strings.
+
+    Store the *commanded* grid offsets as ``Px, Py`` (or pass ``labels`` made from them): a
+    measured position a few µm off the node would move diagonal samples across the tie rule
+    of :func:`direction_labels`.
     """
 
     data: np.ndarray
@@ -235,6 +247,27 @@ class DirectionDataset:
     def counts(self) -> np.ndarray:
         """Samples per label, indexed by label code."""
         return np.bincount(self.labels, minlength=N_LABELS)
+
+    def digest(self) -> str:
+        """A fingerprint of the samples and labels (to tie a model's split to its data)."""
+        h = hashlib.sha1(np.ascontiguousarray(self.data).tobytes())
+        h.update(np.ascontiguousarray(self.labels).tobytes())
+        return h.hexdigest()
+
+    def quadrant_means(self, columns: Sequence[str] = ("Mx", "My")) -> np.ndarray:
+        """Mean of ``columns`` over the samples of each open quadrant of ``(Px, Py)``.
+
+        Rows in the order (+,+), (-,+), (-,-), (+,-) (samples on an axis are left out), e.g.
+        to check that the moments carry the direction of the hole, quadrant by quadrant.
+        """
+        px, py = self.column("Px"), self.column("Py")
+        masks = [(px > 0) & (py > 0), (px < 0) & (py > 0), (px < 0) & (py < 0), (px > 0) & (py < 0)]
+        values = np.column_stack([self.column(c) for c in columns])
+        out = np.full((4, len(columns)), np.nan)
+        for i, m in enumerate(masks):
+            if m.any():
+                out[i] = values[m].mean(axis=0)
+        return out
 
     def subset(self, index) -> DirectionDataset:
         """The samples at ``index`` (integer indices or a boolean mask)."""
@@ -368,6 +401,7 @@ class DirectionModel:
         train_index, test_index: sample indices of the stratified split of the training data.
         settings: the :class:`MLPSettings` used.
         seed: the caller's seed the split and the weights were derived from.
+        data_digest: :meth:`DirectionDataset.digest` of the training data.
     """
 
     pipeline: object
@@ -375,6 +409,7 @@ class DirectionModel:
     test_index: np.ndarray
     settings: MLPSettings
     seed: int
+    data_digest: str
 
     @property
     def classifier(self):
@@ -418,13 +453,6 @@ def train_direction_mlp(dataset: DirectionDataset, *, seed: int,
         seed: non-negative integer seed of this fit.
         settings: :class:`MLPSettings`.
     """
-    from sklearn.exceptions import ConvergenceWarning
-    from sklearn.model_selection import train_test_split
-    from sklearn.neural_network import MLPClassifier
-    from sklearn.pipeline import make_pipeline
-    from sklearn.preprocessing import FunctionTransformer, StandardScaler
-    import warnings
-
     if not isinstance(dataset, DirectionDataset):
         raise ParameterError(f"dataset must be a DirectionDataset, got {type(dataset).__name__}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -452,7 +480,7 @@ def train_direction_mlp(dataset: DirectionDataset, *, seed: int,
         pipeline.fit(dataset.features[train_index], dataset.labels[train_index])
     train_index.setflags(write=False)
     test_index.setflags(write=False)
-    return DirectionModel(pipeline, train_index, test_index, settings, int(seed))
+    return DirectionModel(pipeline, train_index, test_index, settings, int(seed), dataset.digest())
 
 
 # ----------------------------------------------------------------------------- metrics
@@ -507,8 +535,6 @@ def classification_metrics(true, predicted) -> DirectionMetrics:
 
     A label that is never predicted has precision 0 (and F1 0), not NaN.
     """
-    from sklearn.metrics import confusion_matrix, precision_recall_fscore_support
-
     true = np.asarray(true)
     predicted = np.asarray(predicted)
     if true.shape != predicted.shape or true.ndim != 1 or true.size == 0:
@@ -527,16 +553,15 @@ def evaluate(model: DirectionModel, dataset: DirectionDataset, *, split: str = "
         split: ``"test"`` (the held-out part of the data the model was trained on),
             ``"train"``, or ``"all"`` (every sample of ``dataset``, e.g. a fresh dataset).
     """
-    if split == "test":
-        index = model.test_index
-    elif split == "train":
-        index = model.train_index
-    elif split == "all":
+    if split not in ("test", "train", "all"):
+        raise ParameterError(f"split = {split!r} is not allowed: choose test, train, all")
+    if split == "all":
         index = np.arange(len(dataset))
     else:
-        raise ParameterError(f"split = {split!r} is not allowed: choose test, train, all")
-    if len(index) and index.max() >= len(dataset):
-        raise ParameterError("dataset is smaller than the one the model was trained on; use split='all'")
+        if dataset.digest() != model.data_digest:
+            raise ParameterError(f"split = {split!r} needs the dataset the model was trained on; "
+                                 "for other data use split='all'")
+        index = model.test_index if split == "test" else model.train_index
     return classification_metrics(dataset.labels[index], model.predict_features(dataset.features[index]))
 
 
