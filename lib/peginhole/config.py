@@ -42,6 +42,32 @@ def check_range(name: str, value: float, lo: float | None = None, hi: float | No
         raise ParameterError(f"{name} = {value!r} is out of range: allowed {_range_text(lo, hi)}")
 
 
+def finite_array(x, name: str):
+    """``x`` as a float array, or a one-line :class:`ParameterError` naming it if any entry is
+    not a finite number."""
+    import numpy as np
+
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {x!r} must be a number or an array of numbers") from None
+    if not np.all(np.isfinite(a)):
+        if a.ndim == 0:
+            raise ParameterError(f"{name} must be finite, got {x!r}")
+        n_bad = np.count_nonzero(~np.isfinite(a))
+        raise ParameterError(f"{name} must be finite (it has {n_bad} non-finite entries)")
+    return a
+
+
+def check_positive(name: str, value) -> None:
+    """A one-line :class:`ParameterError` unless ``value`` is a finite number > 0."""
+    import numpy as np
+
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not np.isfinite(value) or value <= 0:
+        raise ParameterError(f"{name} = {value!r} must be a positive number")
+
+
 def _range_text(lo: float | None, hi: float | None) -> str:
     if lo is not None and hi is not None:
         return f"[{lo}, {hi}]"

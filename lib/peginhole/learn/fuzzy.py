@@ -34,7 +34,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from peginhole.config import ParameterError
+from peginhole.config import ParameterError, finite_array
 
 __all__ = ["FuzzySystem", "RuleBase", "TriangularSets"]
 
@@ -97,7 +97,7 @@ class TriangularSets:
 
     def __call__(self, x: np.ndarray | float) -> np.ndarray:
         """Memberships of ``x`` in every set, shape ``x.shape + (N,)``; each row sums to 1."""
-        x = _finite(x, self.name)
+        x = finite_array(x, self.name)
         c = self.centres
         xc = np.clip(x, c[0], c[-1])
         # k = left centre of the interval holding x; the last centre belongs to the last interval
@@ -193,16 +193,3 @@ class FuzzySystem:
     def __repr__(self) -> str:
         return f"FuzzySystem({self.name!r}, {self.rule_base!r})"
 
-
-def _finite(x: np.ndarray | float, name: str) -> np.ndarray:
-    """``x`` as a float array, or a one-line error naming the input if it is not finite."""
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} = {x!r} must be a number or an array of numbers") from None
-    if not np.all(np.isfinite(a)):
-        if a.ndim == 0:
-            raise ParameterError(f"{name} must be finite, got {x!r}")
-        n_bad = np.count_nonzero(~np.isfinite(a))
-        raise ParameterError(f"{name} must be finite (it has {n_bad} non-finite entries)")
-    return a

@@ -55,7 +55,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from peginhole.config import ParameterError
+from peginhole.config import ParameterError, check_positive, finite_array
 from peginhole.learn.fql import DIRECTIONS
 from peginhole.learn.fuzzy import FuzzySystem, RuleBase, TriangularSets
 
@@ -172,14 +172,14 @@ class FuzzyReward:
     def __init__(self, *, goal_depth: float = GOAL_DEPTH, k_max: int = K_MAX,
                  step_max: float | None = None, force_max: float = FORCE_MAX,
                  moment_max: float = MOMENT_MAX) -> None:
-        _positive("goal_depth", goal_depth)
+        check_positive("goal_depth", goal_depth)
         if isinstance(k_max, bool) or not isinstance(k_max, (int, np.integer)) or k_max < 1:
             raise ParameterError(f"k_max = {k_max!r} must be a positive integer")
         if step_max is None:
             step_max = 2.0 * goal_depth / k_max
-        _positive("step_max", step_max)
-        _positive("force_max", force_max)
-        _positive("moment_max", moment_max)
+        check_positive("step_max", step_max)
+        check_positive("force_max", force_max)
+        check_positive("moment_max", moment_max)
         self.goal_depth = float(goal_depth)
         self.k_max = int(k_max)
         self.step_max = float(step_max)
@@ -203,7 +203,7 @@ class FuzzyReward:
 
     def contact_grade(self, force: np.ndarray | float, moment: np.ndarray | float) -> np.ndarray:
         """Table 2 (b): the grade of a force [N] and a moment [N m] (magnitudes are used)."""
-        f, m = np.abs(_finite(force, "force")), np.abs(_finite(moment, "moment"))
+        f, m = np.abs(finite_array(force, "force")), np.abs(finite_array(moment, "moment"))
         return self.contact(_pair(f, m))
 
     def combine(self, motion: np.ndarray | float, contact: np.ndarray | float) -> np.ndarray:
@@ -244,24 +244,7 @@ class FuzzyReward:
                 f"force_max={self.force_max}, moment_max={self.moment_max})")
 
 
-def _finite(x: np.ndarray | float, name: str) -> np.ndarray:
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} = {x!r} must be a number or an array of numbers") from None
-    if not np.all(np.isfinite(a)):
-        if a.ndim == 0:
-            raise ParameterError(f"{name} must be finite, got {x!r}")
-        n_bad = np.count_nonzero(~np.isfinite(a))
-        raise ParameterError(f"{name} must be finite (it has {n_bad} non-finite entries)")
-    return a
-
 
 def _pair(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray:
     return np.stack(np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float)), axis=-1)
 
-
-def _positive(name: str, value: float) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not np.isfinite(value) or value <= 0:
-        raise ParameterError(f"{name} = {value!r} must be a positive number")
