@@ -1,0 +1,522 @@
+"""A position-controlled Franka Panda inserting one or two pegs, with a wrist F/T sensor.
+
+The robot is driven as an industrial arm is: a Cartesian pose target for the tool centre
+point (TCP) → inverse kinematics (damped least squares on the URDF chain, in numpy) → a
+stiff joint position servo (pybullet ``POSITION_CONTROL`` motors at the URDF's effort
+limits). The F/T sensor is pybullet's joint force/torque sensor on a fixed joint between the
+flange (``panda_link8``) and the tool; its reading is expressed in the robot base frame at
+the sensor origin, the tool's weight is compensated from its known mass and centre of mass
+(as the authors of paper 000 do), and a seeded noise/bias/low-pass model
+(:mod:`peginhole.sim.ft_sensor`) sits on top.
+
+Only the peg(s) and the plate carry collision shapes: the arm's links cannot reach the
+plate in this task, and dropping their meshes keeps the broadphase empty.
+
+All public methods take and return SI units; :mod:`peginhole.sim.units` converts at the
+boundary to the engine (one engine length unit = 0.1 m).
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+import pybullet_data
+from pybullet_utils import bullet_client
+
+from peginhole.config import ParameterError
+from peginhole.sim import geometry as geo
+from peginhole.sim import units
+from peginhole.sim.ft_sensor import FTSensorModel, FTSensorSpec
+
+PANDA_URDF = Path(pybullet_data.getDataPath()) / "franka_panda" / "panda.urdf"
+HOLE_XY = (0.55, 0.0)  # [m] centre of the (mid-)hole in the robot base frame
+PLATE_TOP_Z = 0.10  # [m] height of the plate's top surface above the robot base
+SENSOR_THICKNESS = 0.030  # [m] flange to the sensor's tool side (Mini45 15.7 mm + adapters)
+HOLDER_THICKNESS = 0.010  # [m] tool plate between sensor and peg(s)
+SENSOR_TOOL_MASS = 0.05  # [kg] tool-side half of the sensor
+FRICTION_AL_AL = 0.5  # [-] Coulomb friction, aluminium on aluminium (see docs/sim3d.md)
+HOME_Q = (0.0, 0.15, 0.0, -2.25, 0.0, 2.4, 0.0)  # [rad] posture near the hole
+N_ARM = 7
+
+
+@dataclass(frozen=True)
+class SimSpec:
+    """Numerical and servo settings of the simulator (SI)."""
+
+    physics_dt: float = 1e-3  # [s] 1 kHz: coarser steps let a tight fit's wall penetrate
+    solver_iterations: int = 50  # Bullet's default; fewer let contacts drift
+    friction: float = FRICTION_AL_AL  # [-]
+    servo_bandwidth: float = 150.0  # [rad/s] joint servo natural frequency (about 24 Hz)
+    servo_damping: float = 1.0  # [-] joint servo damping ratio
+    tool_mass_extra: float = 0.0  # [kg] added at the holder, e.g. to mimic paper 000's 11.14 N tool
+
+    def __post_init__(self) -> None:
+        if not 1e-4 <= self.physics_dt <= 5e-3:
+            raise ParameterError(f"physics_dt = {self.physics_dt!r} is out of range: allowed [1e-4, 5e-3] s")
+        if not 5 <= self.solver_iterations <= 500:
+            raise ParameterError(f"solver_iterations = {self.solver_iterations!r} is out of range: allowed [5, 500]")
+        if not 0.0 <= self.friction <= 2.0:
+            raise ParameterError(f"friction = {self.friction!r} is out of range: allowed [0, 2]")
+        if not 10.0 <= self.servo_bandwidth * 1.0 <= 0.5 / self.physics_dt:
+            raise ParameterError(f"servo_bandwidth = {self.servo_bandwidth!r} is out of range: allowed "
+                                 f"[10, {0.5 / self.physics_dt:g}] rad/s (explicit stability at this step)")
+        if not 0.3 <= self.servo_damping <= 3.0:
+            raise ParameterError(f"servo_damping = {self.servo_damping!r} is out of range: allowed [0.3, 3]")
+        if not 0.0 <= self.tool_mass_extra <= 5.0:
+            raise ParameterError(f"tool_mass_extra = {self.tool_mass_extra!r} is out of range: allowed [0, 5] kg")
+
+
+# ---------------------------------------------------------------------------- kinematics
+
+def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def rotvec_to_matrix(w: np.ndarray) -> np.ndarray:
+    """Rotation matrix of a rotation vector (axis × angle) [rad] (Rodrigues)."""
+    w = np.asarray(w, float)
+    th = float(np.linalg.norm(w))
+    if th < 1e-12:
+        return np.eye(3)
+    k = w / th
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(th) * K + (1 - math.cos(th)) * (K @ K)
+
+
+def matrix_to_rotvec(R: np.ndarray) -> np.ndarray:
+    """Rotation vector [rad] of a rotation matrix (angle < pi)."""
+    c = max(-1.0, min(1.0, 0.5 * (np.trace(R) - 1.0)))
+    th = math.acos(c)
+    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if th < 1e-9:
+        return 0.5 * v
+    return th / (2.0 * math.sin(th)) * v
+
+
+def matrix_to_quat(R: np.ndarray) -> np.ndarray:
+    """xyzw quaternion of a rotation matrix."""
+    w = math.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
+    x = math.copysign(math.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2.0, R[2, 1] - R[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2.0, R[0, 2] - R[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2.0, R[1, 0] - R[0, 1])
+    return np.array([x, y, z, w])
+
+
+class PandaKinematics:
+    """Forward kinematics, Jacobian and IK of the Panda + tool chain, from the URDF (SI)."""
+
+    def __init__(self, tcp_offset: float):
+        root = ET.parse(PANDA_URDF).getroot()
+        joints = {j.get("name"): j for j in root.findall("joint")}
+        self.origins = []
+        lo, hi = [], []
+        for i in range(1, 8):
+            j = joints[f"panda_joint{i}"]
+            o = j.find("origin")
+            xyz = [float(v) for v in o.get("xyz").split()]
+            rpy = [float(v) for v in o.get("rpy").split()]
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = _rpy_matrix(*rpy), xyz
+            self.origins.append(T)
+            lim = j.find("limit")
+            lo.append(float(lim.get("lower")))
+            hi.append(float(lim.get("upper")))
+        self.lower, self.upper = np.array(lo), np.array(hi)
+        self.flange = np.eye(4)
+        self.flange[2, 3] = 0.107  # panda_joint8 (fixed)
+        self.tcp = np.eye(4)
+        self.tcp[2, 3] = tcp_offset
+
+    def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """TCP position, rotation, and the joint axes/origins (world) for the Jacobian."""
+        T = np.eye(4)
+        axes, pts = np.empty((N_ARM, 3)), np.empty((N_ARM, 3))
+        for i in range(N_ARM):
+            T = T @ self.origins[i]
+            axes[i], pts[i] = T[:3, 2], T[:3, 3]
+            c, s = math.cos(q[i]), math.sin(q[i])
+            Rz = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+            T = T @ Rz
+        T = T @ self.flange @ self.tcp
+        return T[:3, 3].copy(), T[:3, :3].copy(), axes, pts
+
+    def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        p, R, axes, pts = self.forward(q)
+        J = np.empty((6, N_ARM))
+        J[:3] = np.cross(axes, p - pts).T
+        J[3:] = axes.T
+        return p, R, J
+
+    def inverse(self, pos: np.ndarray, rot: np.ndarray, q0: np.ndarray, *, q_rest: np.ndarray,
+                tol: float = 1e-10, iters: int = 30) -> tuple[np.ndarray, float]:
+        """Damped least-squares IK from ``q0`` with a null-space pull toward ``q_rest``.
+
+        Returns ``(q, residual)`` with the residual ‖[Δp (m), Δθ (rad)]‖.
+        """
+        q = np.array(q0, float)
+        lam2 = 1e-6
+        err = np.inf
+        for _ in range(iters):
+            p, R, J = self.jacobian(q)
+            e = np.concatenate([pos - p, matrix_to_rotvec(rot @ R.T)])
+            err = float(np.linalg.norm(e))
+            if err < tol:
+                break
+            JJt = J @ J.T + lam2 * np.eye(6)
+            Jpinv = J.T @ np.linalg.inv(JJt)
+            dq = Jpinv @ e
+            if err > 1e-6:  # posture pull only while far; the damped projector is inexact
+                dq += (np.eye(N_ARM) - Jpinv @ J) @ (0.1 * (q_rest - q))
+            q = np.clip(q + dq, self.lower, self.upper)
+        return q, err
+
+
+# ---------------------------------------------------------------------------- URDF assembly
+
+def _tool_inertial(g: geo.PegHoleGeometry, extra: float) -> tuple[float, float, np.ndarray]:
+    """Mass [kg], COM height [m] on the tool axis, principal inertia [kg m^2] of the tool."""
+    rho = geo.ALUMINIUM_DENSITY
+    parts = []  # (mass, z_com, Ixx, Iyy, Izz) about own COM
+    z0 = SENSOR_THICKNESS
+    parts.append((SENSOR_TOOL_MASS, 0.5 * z0, 1e-5, 1e-5, 1e-5))
+    if g.pegs == 1:
+        hr = 0.5 * g.peg_diameter + 0.01
+        m = rho * math.pi * hr ** 2 * HOLDER_THICKNESS
+        parts.append((m, z0 + 0.5 * HOLDER_THICKNESS, m * hr ** 2 / 4, m * hr ** 2 / 4, m * hr ** 2 / 2))
+    else:
+        lx, ly = geo.DUAL_PEG_SPACING + g.peg_diameter + 0.02, g.peg_diameter + 0.02
+        m = rho * lx * ly * HOLDER_THICKNESS
+        parts.append((m, z0 + 0.5 * HOLDER_THICKNESS, m * ly ** 2 / 12, m * lx ** 2 / 12, m * (lx ** 2 + ly ** 2) / 12))
+    if extra > 0:
+        parts.append((extra, z0 + 0.5 * HOLDER_THICKNESS, 1e-4, 1e-4, 1e-4))
+    r, L = g.peg_radius, g.peg_length
+    zp = z0 + HOLDER_THICKNESS + 0.5 * L
+    for ox, _ in g.peg_offsets:
+        m = rho * math.pi * r ** 2 * L
+        ixx = m * (3 * r ** 2 + L ** 2) / 12
+        parts.append((m, zp, ixx, ixx + m * ox ** 2, m * r ** 2 / 2 + m * ox ** 2))
+    M = sum(p[0] for p in parts)
+    zc = sum(p[0] * p[1] for p in parts) / M
+    I = np.zeros(3)
+    for m, z, ixx, iyy, izz in parts:
+        I += [ixx + m * (z - zc) ** 2, iyy + m * (z - zc) ** 2, izz]
+    return M, zc, I
+
+
+def robot_urdf(g: geo.PegHoleGeometry, peg_obj: Path, extra_mass: float) -> tuple[str, float, float, float]:
+    """URDF text of Panda links 0-8 (visuals only) + sensor joint + tool + TCP frame.
+
+    Returns ``(urdf, tool_mass, tool_com_z, tcp_offset)`` (SI, along the flange z axis).
+    """
+    root = ET.parse(PANDA_URDF).getroot()
+    mesh_dir = PANDA_URDF.parent
+    keep_links = {f"panda_link{i}" for i in range(9)}
+    keep_joints = {f"panda_joint{i}" for i in range(1, 9)}
+    for el in list(root):
+        if el.tag == "link" and el.get("name") not in keep_links:
+            root.remove(el)
+        elif el.tag == "joint" and el.get("name") not in keep_joints:
+            root.remove(el)
+    for link in root.findall("link"):
+        for col in link.findall("collision"):
+            link.remove(col)
+        for mesh in link.iter("mesh"):
+            mesh.set("filename", str(mesh_dir / mesh.get("filename").replace("package://", "")))
+    M, zc, I = _tool_inertial(g, extra_mass)
+    z_peg = SENSOR_THICKNESS + HOLDER_THICKNESS
+    tcp_offset = z_peg + g.peg_length
+    pegs = ""
+    for ox, oy in g.peg_offsets:
+        o = f'<origin xyz="{ox:.9g} {-oy:.9g} {z_peg:.9g}" rpy="0 0 0"/>'
+        geom = f'<geometry><mesh filename="{peg_obj}"/></geometry>'
+        pegs += f'<collision>{o}{geom}</collision><visual>{o}{geom}<material name="peg"/></visual>'
+    if g.pegs == 1:
+        holder = f'<cylinder radius="{0.5 * g.peg_diameter + 0.01:.9g}" length="{HOLDER_THICKNESS}"/>'
+    else:
+        holder = (f'<box size="{geo.DUAL_PEG_SPACING + g.peg_diameter + 0.02:.9g} '
+                  f'{g.peg_diameter + 0.02:.9g} {HOLDER_THICKNESS}"/>')
+    tool = f"""
+  <material name="sensor"><color rgba="0.15 0.15 0.17 1"/></material>
+  <material name="peg"><color rgba="0.85 0.55 0.2 1"/></material>
+  <joint name="ft_sensor_joint" type="fixed">
+    <parent link="panda_link8"/><child link="tool"/><origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+  <link name="tool">
+    <inertial><origin xyz="0 0 {zc:.9g}" rpy="0 0 0"/><mass value="{M:.9g}"/>
+      <inertia ixx="{I[0]:.9g}" iyy="{I[1]:.9g}" izz="{I[2]:.9g}" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="0 0 {0.5 * SENSOR_THICKNESS}" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.0225" length="{SENSOR_THICKNESS}"/></geometry><material name="sensor"/></visual>
+    <visual><origin xyz="0 0 {SENSOR_THICKNESS + 0.5 * HOLDER_THICKNESS}" rpy="0 0 0"/>
+      <geometry>{holder}</geometry><material name="sensor"/></visual>
+    {pegs}
+  </link>
+  <joint name="tcp_joint" type="fixed">
+    <parent link="tool"/><child link="tcp"/><origin xyz="0 0 {tcp_offset:.9g}" rpy="0 0 0"/>
+  </joint>
+  <link name="tcp"><inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
+"""
+    text = ET.tostring(root, encoding="unicode")
+    text = text.replace("</robot>", tool + "</robot>")
+    return text, M, zc, tcp_offset
+
+
+# ---------------------------------------------------------------------------- the simulator
+
+class InsertionSim:
+    """Panda + F/T sensor + tool with one or two pegs + plate with hole(s), in pybullet DIRECT.
+
+    Args:
+        geometry: peg/hole dimensions.
+        rng: the owner's generator (sensor noise); the sim draws from nothing else.
+        ft_noise: sensor noise/bias/drift on (``True``) or an ideal sensor (``False``).
+        sensor: figures of the sensor model.
+        spec: numerical settings.
+    """
+
+    SENSOR_JOINT = 8
+    TOOL_LINK = 8
+    TCP_LINK = 9
+
+    def __init__(self, geometry: geo.PegHoleGeometry, rng: np.random.Generator, *, ft_noise: bool = True,
+                 sensor: FTSensorSpec = FTSensorSpec(), spec: SimSpec = SimSpec()):
+        self.g, self.spec = geometry, spec
+        self._tmp = tempfile.TemporaryDirectory(prefix="peginhole_sim_")
+        tmp = Path(self._tmp.name)
+        peg_obj = tmp / "peg.obj"
+        geo.write_peg_obj(geometry, peg_obj)
+        urdf, self.tool_mass, self.tool_com_z, self.tcp_offset = robot_urdf(geometry, peg_obj, spec.tool_mass_extra)
+        (tmp / "robot.urdf").write_text(urdf)
+        plate, self.plate_half_x, self.plate_half_y = geo.plate_urdf(geometry)
+        (tmp / "plate.urdf").write_text(plate)
+
+        self.bc = bullet_client.BulletClient(connection_mode=pb.DIRECT)
+        bc = self.bc
+        bc.setPhysicsEngineParameter(fixedTimeStep=spec.physics_dt, numSolverIterations=spec.solver_iterations,
+                                     numSubSteps=0, deterministicOverlappingPairs=1)
+        bc.setGravity(0, 0, -units.engine_gravity())
+        s = units.LENGTH_SCALE
+        self.robot = bc.loadURDF(str(tmp / "robot.urdf"), [0, 0, 0], useFixedBase=True, globalScaling=s,
+                                 flags=pb.URDF_USE_INERTIA_FROM_FILE)
+        self.hole_xy = np.array(HOLE_XY, float)
+        self.plate = bc.loadURDF(str(tmp / "plate.urdf"),
+                                 list(units.to_engine_length([HOLE_XY[0], HOLE_XY[1], PLATE_TOP_Z])),
+                                 useFixedBase=True, globalScaling=s)
+        assert bc.getNumJoints(self.robot) == 10, "unexpected robot chain"
+        # Bullet multiplies the two bodies' coefficients: the plate carries mu, the peg 1.
+        bc.changeDynamics(self.plate, -1, lateralFriction=spec.friction, restitution=0.0)
+        # no velocity drag on the tool: it would read as a force on the sensor
+        for link in range(-1, bc.getNumJoints(self.robot)):
+            bc.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0)
+        bc.changeDynamics(self.robot, self.TOOL_LINK, lateralFriction=1.0, restitution=0.0)
+        bc.enableJointForceTorqueSensor(self.robot, self.SENSOR_JOINT, True)
+        self.kin = PandaKinematics(self.tcp_offset)
+        self.max_force = units.to_engine_torque(
+            [87.0] * 4 + [12.0] * 3)  # [Nm] URDF effort limits → engine
+        self.q_rest = np.array(HOME_Q)
+        self.sensor = FTSensorModel(sensor, spec.physics_dt, enabled=ft_noise, rng=rng)
+        self._joints = list(range(N_ARM))
+        self._set_q(self.q_rest)
+        self._state0 = bc.saveState()
+        self.q_cmd = self.q_rest.copy()
+        self.max_penetration = 0.0
+        self.wrench = np.zeros(6)
+        self.true_wrench = np.zeros(6)
+
+    # ------------------------------------------------------------------ state
+    def _set_q(self, q: np.ndarray) -> None:
+        for j in self._joints:
+            self.bc.resetJointState(self.robot, j, float(q[j]), 0.0)
+
+    def joint_positions(self) -> np.ndarray:
+        return np.array([s[0] for s in self.bc.getJointStates(self.robot, self._joints)])
+
+    def tcp_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Measured TCP position [m] and rotation matrix in the base frame."""
+        ls = self.bc.getLinkState(self.robot, self.TCP_LINK, computeForwardKinematics=True)
+        pos = units.from_engine_length(ls[4])
+        R = np.array(self.bc.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        return pos, R
+
+    def peg_tips(self, pos: np.ndarray | None = None, R: np.ndarray | None = None) -> np.ndarray:
+        """(pegs, 3) positions [m] of the peg tip centres in the base frame."""
+        if pos is None:
+            pos, R = self.tcp_pose()
+        offs = np.column_stack([self.g.peg_offsets[:, 0], -self.g.peg_offsets[:, 1], np.zeros(self.g.pegs)])
+        return pos + offs @ R.T
+
+    def hole_centres(self) -> np.ndarray:
+        """(pegs, 3) hole centres on the plate top [m], base frame."""
+        offs = self.g.peg_offsets
+        return np.column_stack([self.hole_xy[0] + offs[:, 0], self.hole_xy[1] + offs[:, 1],
+                                np.full(len(offs), PLATE_TOP_Z)])
+
+    def depth(self) -> float:
+        """Insertion depth [m] of the shallowest peg tip below the plate top."""
+        return float(PLATE_TOP_Z - np.max(self.peg_tips()[:, 2]))
+
+    # ------------------------------------------------------------------ sensing
+    def _true_external_wrench(self) -> np.ndarray:
+        """External wrench on the tool at the sensor origin, base frame [N, Nm], weight removed."""
+        bc = self.bc
+        reaction = np.array(bc.getJointState(self.robot, self.SENSOR_JOINT)[2])
+        ls = bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=False)
+        R = np.array(bc.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        w = units.from_engine_wrench(reaction)
+        # pybullet reports, in the tool (child) frame, the wrench the flange exerts on the tool
+        # (checked: a hanging tool reads its weight upward)
+        f_on_tool = R @ w[:3]
+        m_on_tool = R @ w[3:]
+        weight = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])
+        com = R @ np.array([0.0, 0.0, self.tool_com_z])
+        f_ext = -f_on_tool - weight
+        m_ext = -m_on_tool - np.cross(com, weight)
+        return np.concatenate([f_ext, m_ext])
+
+    def contacts(self) -> list[tuple]:
+        """Peg-plate contact points: (position [m], normal on peg, normal force [N], distance [m])."""
+        out = []
+        for c in self.bc.getContactPoints(self.robot, self.plate):
+            out.append((units.from_engine_length(c[5]), np.array(c[7]),
+                        float(units.from_engine_force(c[9])), float(units.from_engine_length(c[8]))))
+        return out
+
+    def contact_force_sum(self) -> np.ndarray:
+        """Sum over contact points of normal force × normal (on the peg), base frame [N]."""
+        f = np.zeros(3)
+        for _, n, fn, _ in self.contacts():
+            f += fn * n
+        return f
+
+    def _penetration(self) -> float:
+        d = 0.0
+        for c in self.bc.getContactPoints(self.robot, self.plate):
+            if -c[8] > d:
+                d = -c[8]
+        return float(units.from_engine_length(d))
+
+    # ------------------------------------------------------------------ episode control
+    def reset(self, pos: np.ndarray, rot: np.ndarray, settle_steps: int = 20) -> None:
+        """Restore the initial world and place the TCP at ``pos``/``rot`` (must be contact-free)."""
+        self.bc.restoreState(self._state0)
+        q, err = self.kin.inverse(pos, rot, self.q_rest, q_rest=self.q_rest)
+        if err > 1e-7:
+            raise ParameterError(f"initial pose is out of the arm's reach (IK residual {err:.2e})")
+        self._set_q(q)
+        self.q_cmd = q
+        self.pos_cmd, self.rot_cmd = np.array(pos, float), np.array(rot, float)
+        self._release_motors()
+        self._servo_model(q)
+        self._q_from = q.copy()
+        self.max_penetration = 0.0
+        self.sensor.reset(self._true_external_wrench())
+        raws = []
+        for i in range(settle_steps):
+            self._servo_substep(q, np.zeros(N_ARM))
+            self.bc.stepSimulation()
+            self.true_wrench = self._true_external_wrench()
+            raw = self.sensor.raw(self.true_wrench)
+            if i >= settle_steps - self.sensor.spec.tare_samples:
+                raws.append(raw.copy())
+        self.sensor.tare(np.array(raws))
+        self.wrench = self.sensor.value.copy()
+
+    def _release_motors(self) -> None:
+        # pybullet's default velocity motors would fight the torque servo
+        self.bc.setJointMotorControlArray(self.robot, self._joints, pb.VELOCITY_CONTROL, forces=[0.0] * N_ARM)
+
+    def _servo_model(self, q: np.ndarray) -> None:
+        """Mass matrix and gravity torques at ``q`` (engine units), held for one control step."""
+        ql = [float(v) for v in q]
+        self._M = np.array(self.bc.calculateMassMatrix(self.robot, ql))
+        self._g = np.array(self.bc.calculateInverseDynamics(self.robot, ql, [0.0] * N_ARM, [0.0] * N_ARM))
+
+    def solve_ik(self, pos: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, float]:
+        return self.kin.inverse(pos, rot, self.q_cmd, q_rest=self.q_rest)
+
+    def apply_increment(self, delta: np.ndarray, substeps: int) -> float:
+        """Move the commanded TCP pose by ``delta`` (dx, dy, dz [m], rotation vector [rad], base
+        frame, rotation about the TCP) and servo there over ``substeps`` physics steps.
+
+        Returns the IK residual of the new command (0 when reachable).
+        """
+        delta = np.asarray(delta, float)
+        pos = self.pos_cmd + delta[:3]
+        rot = rotvec_to_matrix(delta[3:]) @ self.rot_cmd
+        q, err = self.solve_ik(pos, rot)
+        if err < 1e-6:  # an unreachable pose keeps the last reachable command
+            self.pos_cmd, self.rot_cmd = pos, rot
+        else:
+            q = self.q_cmd
+        self.move(q, substeps)
+        return err
+
+    def _servo_substep(self, q_d: np.ndarray, qd_d: np.ndarray) -> None:
+        """Joint position servo: PD with gains scaled by the mass matrix, plus gravity.
+
+        tau = g(q) + M(q) [w^2 (q_d - q) + 2 zeta w (qd_d - qd)]: every joint direction gets the
+        same bandwidth w, which keeps the explicit torque loop stable at the physics step
+        (per-joint gains on the strongly coupled Panda were not). Its stiffness is M w^2 in
+        joint space, i.e. the TCP's operational-space inertia times w^2 in Cartesian space.
+        """
+        st = self.bc.getJointStates(self.robot, self._joints)
+        q = np.array([s_[0] for s_ in st])
+        qd = np.array([s_[1] for s_ in st])
+        w, z = self.spec.servo_bandwidth, self.spec.servo_damping
+        tau = self._g + self._M @ (w * w * (q_d - q) + 2.0 * z * w * (qd_d - qd))
+        tau = np.clip(tau, -self.max_force, self.max_force)
+        self.bc.setJointMotorControlArray(self.robot, self._joints, pb.TORQUE_CONTROL, forces=tau.tolist())
+
+    def move(self, q_target: np.ndarray, substeps: int) -> None:
+        """Servo to ``q_target`` over ``substeps`` physics steps (linear joint interpolation,
+        as an industrial controller's interpolator), sampling the sensor each step."""
+        q0 = self.q_cmd
+        q1 = np.array(q_target, float)
+        # no velocity feed-forward: in contact it would push with 2 zeta w Lambda v on top of
+        # the spring and make the force loop's gain depend on the commanded speed
+        qd = np.zeros(N_ARM)
+        self._servo_model(self.joint_positions())
+        bc = self.bc
+        for k in range(1, substeps + 1):
+            self._servo_substep(q0 + (k / substeps) * (q1 - q0), qd)
+            bc.stepSimulation()
+            self.true_wrench = self._true_external_wrench()
+            self.sensor.update(self.true_wrench)
+            pen = self._penetration()
+            if pen > self.max_penetration:
+                self.max_penetration = pen
+        self.q_cmd = q1
+        self.wrench = self.sensor.value.copy()
+
+    # ------------------------------------------------------------------ camera
+    def render(self, width: int = 320, height: int = 240) -> np.ndarray:
+        """RGB image (height, width, 3) uint8 from pybullet's TinyRenderer (CPU)."""
+        target = units.to_engine_length([HOLE_XY[0], HOLE_XY[1], PLATE_TOP_Z + 0.02])
+        view = self.bc.computeViewMatrixFromYawPitchRoll(list(target), float(units.to_engine_length(0.35)),
+                                                         45.0, -25.0, 0.0, 2)
+        proj = self.bc.computeProjectionMatrixFOV(50.0, width / height, 0.01, 100.0)
+        img = self.bc.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER)
+        rgba = np.reshape(np.asarray(img[2], dtype=np.uint8), (height, width, 4))
+        return rgba[:, :, :3].copy()
+
+    def close(self) -> None:
+        if getattr(self, "bc", None) is not None:
+            try:
+                self.bc.disconnect()
+            except pb.error:
+                pass
+            self.bc = None
+        if getattr(self, "_tmp", None) is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+    def __del__(self):
+        self.close()

@@ -1,0 +1,254 @@
+"""Peg, hole and plate geometry for the pybullet scene, built as URDF text in SI units.
+
+Why not primitives or a mesh hole (measured while planning, see ``docs/sim3d.md``):
+
+* a concave triangle-mesh hole lets a peg penetrate 13-140 µm into the wall, more than the
+  fits we must model: the fit would be fake;
+* ``createCollisionShapeArray`` silently keeps only 16 shapes, so the hole wall is a URDF
+  link with one ``<collision>`` box per facet (a URDF keeps them all);
+* a convex hull is inflated by Bullet's collision margin (1e-3 engine units = 0.1 mm at our
+  scale), and ``changeDynamics(collisionMargin=0)`` does not reach a URDF link's hull. The
+  peg's hull is therefore *inset* by exactly that margin, so that hull ⊕ margin sphere has the
+  nominal radius (its edges become 0.1 mm round, like a deburred real edge).
+
+The hole is a ring of ``n_facets`` boxes whose inner faces are tangent to the nominal hole
+circle (an inscribed polygon is exact for a round peg: the peg touches each facet at its
+middle). The peg is a hull with ``peg_facets`` vertices on the nominal circle, so its
+support radius lies in ``[r cos(pi/N), r]``: for r = 15 mm and N = 128 it is at most
+4.5 µm small. Every box lies wholly in material (behind its own facet plane), so the boxes
+may overlap each other freely without ever entering the free space of the hole.
+
+A hole is blind: a floor at ``depth``. All dimensions here are in metres; the scene loads the
+URDFs with ``globalScaling = units.LENGTH_SCALE``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from peginhole.config import ParameterError
+from peginhole.sim import units
+
+HULL_MARGIN = units.from_engine_length(1e-3).item()  # [m] Bullet's hull margin (1e-3 engine units)
+PLATE_MARGIN = 0.040  # [m] plate material around each hole, beyond its chamfer
+FLOOR_THICKNESS = 0.010  # [m] below a blind hole's floor
+WALL_THICKNESS = 0.012  # [m] radial thickness of each facet box (it lies behind its facet)
+DUAL_PEG_SPACING = 0.200  # [m] axis distance of the two pegs and holes (paper 001)
+ALUMINIUM_DENSITY = 2700.0  # [kg/m^3]
+
+
+@dataclass(frozen=True)
+class PegHoleGeometry:
+    """Dimensions of the peg(s) and hole(s), SI.
+
+    ``clearance`` is diametral: hole diameter = peg diameter + clearance (paper 001: 30.00 mm
+    hole, 29.96 mm peg → 0.04 mm). A negative clearance is an interference fit and is only
+    accepted with ``allow_interference=True`` (physical tests of a blocked fit).
+    """
+
+    pegs: int = 1
+    peg_diameter: float = 0.030  # [m]
+    clearance: float = 0.001  # [m] diametral
+    chamfer_width: float = 0.001  # [m] radial width of the hole's chamfer
+    chamfer_angle_deg: float = 45.0  # [deg] between the chamfer face and the hole axis
+    hole_depth: float = 0.040  # [m]
+    peg_length: float = 0.060  # [m]
+    peg_chamfer: float = 0.0005  # [m] 45° edge break at the peg tip
+    n_facets: int = 64  # boxes around the hole wall
+    peg_facets: int = 128  # vertices around the peg hull
+    allow_interference: bool = False
+
+    def __post_init__(self) -> None:
+        _check(self)
+
+    @property
+    def peg_radius(self) -> float:
+        return 0.5 * self.peg_diameter
+
+    @property
+    def hole_radius(self) -> float:
+        return 0.5 * (self.peg_diameter + self.clearance)
+
+    @property
+    def chamfer_height(self) -> float:
+        """Axial height of the hole chamfer [m]."""
+        if self.chamfer_width == 0.0:
+            return 0.0
+        return self.chamfer_width / math.tan(math.radians(self.chamfer_angle_deg))
+
+    @property
+    def peg_offsets(self) -> np.ndarray:
+        """(pegs, 2) xy offsets of the peg axes from the tool axis [m]."""
+        if self.pegs == 1:
+            return np.zeros((1, 2))
+        h = 0.5 * DUAL_PEG_SPACING
+        return np.array([[-h, 0.0], [h, 0.0]])
+
+    @property
+    def peg_support_error(self) -> float:
+        """Largest amount [m] by which the peg hull's radius falls short of the nominal."""
+        rv = self.peg_radius - HULL_MARGIN
+        return rv * (1.0 - math.cos(math.pi / self.peg_facets))
+
+
+def _check(g: PegHoleGeometry) -> None:
+    if g.pegs not in (1, 2):
+        raise ParameterError(f"pegs = {g.pegs!r} is not allowed: choose 1 or 2")
+    if not 0.002 <= g.peg_diameter <= 0.08:
+        raise ParameterError(f"peg_diameter = {g.peg_diameter * 1e3:g} mm is out of range: allowed [2, 80] mm")
+    if g.clearance < 0 and not g.allow_interference:
+        raise ParameterError(
+            f"clearance = {g.clearance * 1e3:g} mm makes the peg larger than the hole: "
+            "pass allow_interference=True for an interference fit")
+    if g.clearance > 0.005:
+        raise ParameterError(f"clearance = {g.clearance * 1e3:g} mm is out of range: allowed <= 5 mm")
+    if -g.clearance >= 0.5 * g.peg_diameter:
+        raise ParameterError(f"clearance = {g.clearance * 1e3:g} mm leaves no hole")
+    if not 0.0 <= g.chamfer_width <= 0.25 * g.peg_diameter:
+        raise ParameterError(
+            f"chamfer_mm = {g.chamfer_width * 1e3:g} is out of range: allowed [0, peg_diameter/4]")
+    if not 10.0 <= g.chamfer_angle_deg <= 80.0:
+        raise ParameterError(f"chamfer_angle_deg = {g.chamfer_angle_deg!r} is out of range: allowed [10, 80]")
+    if not 0.002 <= g.hole_depth <= 0.1:
+        raise ParameterError(f"hole_depth = {g.hole_depth * 1e3:g} mm is out of range: allowed [2, 100] mm")
+    if g.chamfer_height >= g.hole_depth:
+        raise ParameterError("chamfer is deeper than the hole: reduce chamfer_mm or raise hole_depth_mm")
+    if not g.hole_depth + 0.005 <= g.peg_length <= 0.2:
+        raise ParameterError("peg_length must exceed hole_depth by at least 5 mm and be <= 200 mm")
+    if not 0.0 <= g.peg_chamfer <= 0.2 * g.peg_diameter:
+        raise ParameterError(f"peg_chamfer = {g.peg_chamfer!r} is out of range")
+    if g.n_facets < 16 or g.peg_facets < 16:
+        raise ParameterError("n_facets and peg_facets must be >= 16")
+
+
+# ---------------------------------------------------------------------------- peg hull
+
+def peg_hull_vertices(g: PegHoleGeometry) -> np.ndarray:
+    """Vertices [m] of the inset peg hull in the peg frame: axis +z, base z=0, tip z=peg_length.
+
+    Inset by ``HULL_MARGIN`` radially and at the tip, so the margin-inflated hull Bullet
+    collides with has the nominal radius and length.
+    """
+    n = g.peg_facets
+    m = HULL_MARGIN
+    r = g.peg_radius - m
+    c = max(g.peg_chamfer, 0.0)
+    ang = 2.0 * math.pi * np.arange(n) / n
+    cs, sn = np.cos(ang), np.sin(ang)
+    tip = g.peg_length - m
+    rings = [(r, 0.0), (r, tip - c)]
+    if c > 0:
+        rings.append((r - c, tip))
+    else:
+        rings[-1] = (r, tip)
+    verts = [np.stack([rr * cs, rr * sn, np.full(n, z)], axis=1) for rr, z in rings]
+    return np.concatenate(verts, axis=0)
+
+
+def write_peg_obj(g: PegHoleGeometry, path: Path) -> None:
+    """Write the peg hull as a closed OBJ mesh (faces only matter for the visual)."""
+    v = peg_hull_vertices(g)
+    n = g.peg_facets
+    rings = len(v) // n
+    lines = [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in v]
+    for k in range(rings - 1):
+        for i in range(n):
+            a, b = k * n + i + 1, k * n + (i + 1) % n + 1
+            lines.append(f"f {a} {b} {b + n} {a + n}")
+    lines.append("f " + " ".join(str(i + 1) for i in reversed(range(n))))
+    lines.append("f " + " ".join(str((rings - 1) * n + i + 1) for i in range(n)))
+    path.write_text("\n".join(lines) + "\n")
+
+
+# ---------------------------------------------------------------------------- hole plate
+
+def _box(xyz, rpy, size, rgba=None, visual=True) -> str:
+    o = f'<origin xyz="{xyz[0]:.9g} {xyz[1]:.9g} {xyz[2]:.9g}" rpy="{rpy[0]:.9g} {rpy[1]:.9g} {rpy[2]:.9g}"/>'
+    geom = f'<geometry><box size="{size[0]:.9g} {size[1]:.9g} {size[2]:.9g}"/></geometry>'
+    s = f"<collision>{o}{geom}</collision>\n"
+    if visual:
+        s += f'<visual>{o}{geom}<material name="alu"/></visual>\n'
+    return s
+
+
+def _hole_boxes(g: PegHoleGeometry, cx: float, cy: float, plate_thickness: float, half_cell: float,
+                visual: bool) -> list[str]:
+    """Facet boxes of one hole centred at (cx, cy); plate top at z = 0."""
+    n = g.n_facets
+    R = g.hole_radius
+    w, h = g.chamfer_width, g.chamfer_height
+    out = []
+    # radial depth so that the ring reaches beyond the square cell's corners
+    reach = half_cell * math.sqrt(2.0) + 0.002
+    for i in range(n):
+        phi = 2.0 * math.pi * i / n
+        c, s = math.cos(phi), math.sin(phi)
+        # wall below the chamfer: inner face at radius R
+        t_wall = max(WALL_THICKNESS, reach - R) if w == 0 else max(WALL_THICKNESS, w + 0.004)
+        half_w = 1.6 * (R + t_wall) * math.tan(math.pi / n)
+        z_top = -h
+        z_bot = -g.hole_depth - FLOOR_THICKNESS
+        rc = R + 0.5 * t_wall
+        out.append(_box((cx + rc * c, cy + rc * s, 0.5 * (z_top + z_bot)), (0, 0, phi),
+                        (t_wall, 2 * half_w, z_top - z_bot), visual=visual))
+        if w == 0:
+            continue
+        # ring at the chamfer's outer radius, full plate thickness, reaching the cell corners
+        R2 = R + w
+        t2 = max(WALL_THICKNESS, reach - R2)
+        half_w2 = 1.6 * (R2 + t2) * math.tan(math.pi / n)
+        rc2 = R2 + 0.5 * t2
+        out.append(_box((cx + rc2 * c, cy + rc2 * s, -0.5 * plate_thickness), (0, 0, phi),
+                        (t2, 2 * half_w2, plate_thickness), visual=visual))
+        # chamfer: a box whose inner face is the cone's tangent plane at this facet
+        slant = math.hypot(w, h)
+        beta = math.atan2(w, h)  # angle of the chamfer face from vertical
+        thick = 0.004
+        # face centre on the cone line, box centre pushed into material along the face normal
+        fr, fz = R + 0.5 * w, -0.5 * h
+        nr, nz = math.cos(beta), -math.sin(beta)  # outward-down normal into material
+        br, bz = fr + 0.5 * thick * nr, fz + 0.5 * thick * nz
+        half_w3 = 1.6 * (R2 + thick) * math.tan(math.pi / n)
+        # box local x = normal, z = along the slant; tilt about the tangential axis by -beta
+        out.append(_box((cx + br * c, cy + br * s, bz), (0, beta, phi),
+                        (thick, 2 * half_w3, slant), visual=visual))
+    # floor of the blind hole
+    out.append(_box((cx, cy, -g.hole_depth - 0.5 * FLOOR_THICKNESS), (0, 0, 0),
+                    (2 * R + 0.004, 2 * R + 0.004, FLOOR_THICKNESS), visual=visual))
+    return out
+
+
+def plate_urdf(g: PegHoleGeometry, *, visual: bool = True) -> tuple[str, float, float]:
+    """URDF text of the static plate; plate top at z = 0 of the base frame, holes on the x axis.
+
+    Returns ``(urdf, half_length_x, half_width_y)`` of the plate in metres.
+    """
+    R2 = g.hole_radius + g.chamfer_width
+    half_cell = R2 + 0.003
+    thickness = g.hole_depth + FLOOR_THICKNESS
+    xs = g.peg_offsets[:, 0]
+    half_y = half_cell + PLATE_MARGIN
+    half_x = float(np.max(np.abs(xs))) + half_cell + PLATE_MARGIN
+    parts = []
+    for x in xs:
+        parts += _hole_boxes(g, float(x), 0.0, thickness, half_cell, visual)
+    # frame around the square cells: two long strips in y and blocks between the cells in x
+    zc = -0.5 * thickness
+    strip = half_y - half_cell
+    for sgn in (-1, 1):
+        parts.append(_box((0, sgn * (half_cell + 0.5 * strip), zc), (0, 0, 0),
+                          (2 * half_x, strip, thickness), visual=visual))
+    edges = [-half_x] + [e for x in sorted(xs) for e in (x - half_cell, x + half_cell)] + [half_x]
+    for a, b in zip(edges[0::2], edges[1::2]):
+        if b - a > 1e-9:
+            parts.append(_box((0.5 * (a + b), 0, zc), (0, 0, 0), (b - a, 2 * half_cell, thickness),
+                              visual=visual))
+    urdf = ('<?xml version="1.0"?><robot name="plate"><material name="alu"><color rgba="0.72 0.74 0.78 1"/>'
+            '</material>\n<link name="plate"><inertial><mass value="0"/>'
+            '<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>\n'
+            + "".join(parts) + "</link></robot>")
+    return urdf, half_x, half_y
