@@ -21,7 +21,10 @@ tiling ``k`` along input ``j``; every tiling has ``bins_j + 1`` tiles along inpu
 that the displaced grids still cover the whole range, ``high_j`` included. Exactly one tile
 per tiling is active, so a point activates ``n_tilings`` tiles per group, and two points
 share more tiles the closer they are (a shift of ``m / n_tilings`` tile widths along one
-input changes exactly ``m`` of the ``n_tilings`` tiles, for ``m < n_tilings``).
+input changes exactly ``m`` of the ``n_tilings`` tiles, for ``m < n_tilings``). Tiles are
+half-open intervals ``[lo, hi)``; the top edge ``x = high`` is coded like a point just below
+it, so in the undisplaced tiling (``k = 0``) the last tile along each input is never
+active (a few unused features, in exchange for continuity at the edge).
 
 One refinement of the textbook rule: Sutton & Barto ask for ``n_tilings`` a power of two,
 so that every odd ``u_j`` is coprime with it and each input sees ``n_tilings`` distinct
@@ -165,6 +168,7 @@ class TileCoder:
         self._gidx = [np.array(g, dtype=np.intp) for g in groups]
         self._gbins = [self.bins[list(g)] for g in groups]
         self._k = np.arange(self.n_tilings, dtype=np.int64)
+        self._s_top = np.nextafter(self.bins.astype(float), 0.0)
         start = 0
         k = np.arange(self.n_tilings, dtype=np.int64)[:, None]
         for g in groups:
@@ -224,8 +228,8 @@ class TileCoder:
         for gi in range(len(self.groups)):
             # coords[..., k, j]: tile of tiling k along input g[j]
             coords = np.floor(s[..., None, self._gidx[gi]] + self._offsets[gi]).astype(np.int64)
-            # (x - low) / w <= bins exactly at x = high, and the offsets are < 1; the clip only
-            # guards against rounding, it never moves a point by a whole tile
+            # the scaled input is < bins and the offsets are < 1; the clip only guards
+            # against rounding, it never moves a point by a whole tile
             np.clip(coords, 0, self._gbins[gi], out=coords)
             block = slice(gi * self.n_tilings, (gi + 1) * self.n_tilings)
             if self._hashed[gi]:
@@ -266,7 +270,7 @@ class TileCoder:
         if not np.all(np.isfinite(a)):
             bad = np.argwhere(~np.isfinite(a))[0]
             raise ParameterError(f"{self.names[bad[-1]]} must be finite, got "
-                                 f"{a[tuple(bad)]!r}")
+                                 f"{float(a[tuple(bad)])!r}")
         if self.out_of_range == "clip":
             a = np.clip(a, self.low, self.high)
         else:
@@ -275,10 +279,14 @@ class TileCoder:
                 bad = np.argwhere(outside)[0]
                 j = int(bad[-1])
                 raise ParameterError(
-                    f"{self.names[j]} = {a[tuple(bad)]!r} is outside its tile-coding range "
-                    f"[{self.low[j]!r}, {self.high[j]!r}] (use out_of_range='clip' to clip)")
-        # fraction of the range first: exactly 1.0 at x = high, so the top tile is bins
-        return (a - self.low) / (self.high - self.low) * self.bins
+                    f"{self.names[j]} = {float(a[tuple(bad)])!r} is outside its tile-coding "
+                    f"range [{float(self.low[j])!r}, {float(self.high[j])!r}] "
+                    f"(use out_of_range='clip' to clip)")
+        s = (a - self.low) / (self.high - self.low) * self.bins
+        # tiles are half-open [lo, hi); the top edge x = high joins the tiles just below it
+        # in every tiling, instead of opening a tile of zero width of its own in the
+        # undisplaced tiling (which clipped, saturated signals would otherwise all land in)
+        return np.minimum(s, self._s_top)
 
     @staticmethod
     def _check_groups(groups: Sequence[Sequence[int]] | None, d: int) -> tuple[tuple[int, ...], ...]:
