@@ -58,10 +58,12 @@ class Settings:
     """estimated start (x [m], y [m], theta [rad]) of the peg bottom relative to the hole mouth"""
     start_deviation: tuple[float, float, float] = (0.04, 0.01, math.radians(5))
     """half-widths of the uniform random deviation from the estimated start"""
-    sigma_z: tuple[float, float, float] = (0.5, 0.5, 0.02)
+    sigma_z: tuple[float, float, float] = (0.5, 0.5, 0.005)
     """std of the perturbation Z on (w_x [N], w_y [N], w_theta [Nm])"""
-    alpha: float = 1.0
+    alpha: float = 0.2
     """learning-rate scale: eta = alpha * diag(sigma_z^2) [1/cost]"""
+    w_max: tuple[float, float, float] = (10.0, 10.0, 0.2)
+    """bound on |w_x| [N], |w_y| [N], |w_theta| [Nm]: w is clipped after each update (actuator limit)"""
     c1: float = 100.0
     """C1, weight of the squared position error [1/m^2]"""
     c2: float = 0.1
@@ -109,7 +111,7 @@ class Rollout:
     cost: np.ndarray
     """E = sum_n g(x_n, u_n) dt_c over the control steps"""
     success: np.ndarray
-    """peg bottom within 5 mm of the hole floor at the end"""
+    """the peg bottom came within 5 mm of the hole floor (inside the hole) during the trial"""
     eligibility: np.ndarray | None = None
     """(n, n_nodes, 3) e_N of the perturbed arms (zeros for nominal arms)"""
     poses: np.ndarray | None = None
@@ -118,6 +120,8 @@ class Rollout:
     """(n, T, 3) sensed peg poses every 0.01 s, if recorded"""
     force: np.ndarray | None = None
     """(n, T, 2) true and sensed sum |k phi| every 0.01 s, if recorded"""
+    thetas: np.ndarray | None = None
+    """(n, T, 3) true joint angles every 0.01 s, if recorded (for animations)"""
     visits: np.ndarray | None = None
     """(n, n_nodes) summed interpolation weight of each node"""
     extra: dict = field(default_factory=dict)
@@ -145,13 +149,15 @@ def rollout(sim: planar.PlanarArmSim, grid: InterpGrid, W: np.ndarray, which: np
     visits = np.zeros((n, grid.n_nodes)) if record else None
     cost = np.zeros(n)
     dt_c = every * BASE_PERIOD
-    poses, sensed, force = ([] for _ in range(3)) if record else (None, None, None)
+    poses, sensed, force, thetas = ([] for _ in range(4)) if record else (None,) * 4
     tau = np.zeros((n, 3))
+    reached = np.zeros(n, dtype=bool)
     for k in range(n_base):
         theta_m, phi_m = sim.measure()
         if record:
             theta_t, phi_t = sim.joint_state()
             poses.append(planar.peg_pose(theta_t))
+            thetas.append(theta_t)
             force.append(np.stack([np.abs(sim.k * phi_t).sum(1), np.abs(sim.k * phi_m).sum(1)], 1))
         due = (k % every) == 0
         # ALGO LOGIC: sensed pose -> interpolated w (+ Z) -> tau = J^T u; cost and eligibility
@@ -172,9 +178,11 @@ def rollout(sim: planar.PlanarArmSim, grid: InterpGrid, W: np.ndarray, which: np
                 np.add.at(visits, (np.arange(n)[:, None], idx), wts * due[:, None])
             sim.set_torque(tau)
         sim.step(sub)
-    out = Rollout(cost=cost, success=sim.success(), eligibility=e, visits=visits)
+        reached |= sim.success()
+    out = Rollout(cost=cost, success=reached, eligibility=e, visits=visits)
     if record:
         out.poses, out.sensed, out.force = np.stack(poses, 1), np.stack(sensed, 1), np.stack(force, 1)
+        out.thetas = np.stack(thetas, 1)
     return out
 
 
@@ -215,6 +223,7 @@ def train(conditions: Sequence[Condition], settings: Settings, n_trials: int,
         r = rollout(sim, grid, W, which, starts, every, sigma_z, settings, rng, record=True)
         e_nom, e_pert = r.cost[0::2], r.cost[1::2]
         W = perturbation_update(W, r.eligibility[1::2], e_pert, e_nom, settings.eta)
+        W = np.clip(W, -np.asarray(settings.w_max), np.asarray(settings.w_max))
         curves[:, t], succ[:, t] = e_nom, r.success[0::2]
         visits += r.visits[0::2]
     return TrainResult(curves=curves, success=succ, W=W, visits=visits)

@@ -64,6 +64,7 @@ SUCCESS_TOLERANCE = 0.005  # [m] success: peg bottom within 5 mm of the hole bot
 CONTACT_ELASTICITY = 0.5  # [-] restitution of peg-hole contacts (paper: elastic virtual spring, unstated)
 SOLVER_ITERATIONS = 10  # [-] pymunk's iterative constraint solver
 COLLISION_SLOP = 1e-4  # [m] allowed contact overlap (pymunk's default 0.1 is meant for pixels)
+OVERLAP_CORRECTION = 0.2  # [-] fraction of contact overlap pushed apart per step (pymunk's default is ~0.6% at 1 kHz, which lets a pushed peg sink)
 
 _ENV_CATEGORY = 0b01
 _PEG_CATEGORY = 0b10
@@ -194,6 +195,7 @@ class PlanarArmSim:
         space = pymunk.Space()
         space.iterations = SOLVER_ITERATIONS
         space.collision_slop = COLLISION_SLOP
+        space.collision_bias = (1.0 - OVERLAP_CORRECTION) ** (1.0 / self.dt)
         self._add_hole(space)
         env_filter = pymunk.ShapeFilter(categories=_PEG_CATEGORY, mask=_ENV_CATEGORY)
         self.springs: list[pymunk.DampedRotarySpring] = []

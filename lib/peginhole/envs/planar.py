@@ -1,0 +1,134 @@
+"""Gymnasium environment: planar peg-in-hole with a passively compliant 3-DOF arm (paper 002)."""
+
+from __future__ import annotations
+
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from peginhole.config import ParameterError, check_range
+from peginhole.learn.insertion_pg import BASE_PERIOD, Settings, sample_starts, stage_cost
+from peginhole.sim import planar
+
+
+class PlanarCompliantEnv(gym.Env):
+    """
+    ## Description
+
+    A planar 3-DOF arm with series-elastic joints (an actuator rotor, a torsional spring and
+    a damper per joint; Table I of "Compliant Manipulation for Peg-in-Hole: is Passive
+    Compliance a Key to Learn Contact Motion?") holds a 40 mm square peg above a 50 mm square
+    hole, without gravity or friction, simulated with pymunk at 1 kHz
+    (:class:`peginhole.sim.planar.PlanarArmSim`). The agent commands a Cartesian wrench at
+    the peg, mapped to actuator torques by ``tau = J(theta)^T a`` with the Jacobian at the
+    sensed joint angles, as the paper's policy does.
+
+    ## Action Space
+
+    ``Box(-w_max, w_max, (3,), float32)``: ``(w_x [N], w_y [N], w_theta [Nm])``, held for one
+    control period (0.01 s by default). Default ``w_max = (10, 10, 0.2)``.
+
+    ## Observation Space
+
+    ``Box(-inf, inf, (6,), float32)``: the encoder readings ``[theta_1, theta_2, theta_3,
+    phi_1, phi_2, phi_3]`` [rad] (joint angles, spring displacements), with encoder noise
+    ``N(0, sigma_n^2)`` clipped at ``2 sigma_n`` when ``noise_sigma > 0``.
+
+    ## Rewards
+
+    ``-g(x) * dt_c`` per step, the paper's cost (Section IV-B) from the sensed state:
+    ``C1 |p - p_D|^2`` with the peg bottom ``p`` and the hole-bottom centre ``p_D``, plus
+    ``C2 sum_i |k_i phi_i|`` when that sum exceeds ``Gamma``.
+
+    ## Starting State
+
+    At rest, springs undeflected, the peg bottom at the estimated start (60 mm above the
+    hole mouth, upright) plus a uniform deviation of +-40 mm in x, +-10 mm in y and +-5 deg.
+
+    ## Episode End
+
+    Terminated when the peg bottom is inside the hole within 5 mm of its floor (success);
+    truncated after ``duration`` seconds (2 s, the paper's trial length).
+
+    ## Arguments
+
+    ``gymnasium.make("peginhole/PlanarCompliant-v0", stiffness_scale=1.0, noise_sigma=0.0,
+    control_period=0.01, peg_width=0.04, hole_width=0.05, duration=2.0, render_mode=None)``
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, stiffness_scale: float = 1.0, noise_sigma: float = 0.0,
+                 control_period: float = 0.01, peg_width: float = planar.PEG_WIDTH,
+                 hole_width: float = planar.HOLE_WIDTH, duration: float = 2.0,
+                 render_mode: str | None = None):
+        check_range("stiffness_scale", stiffness_scale, 1e-3, 1e4)
+        check_range("noise_sigma", noise_sigma, 0.0, 0.5)
+        check_range("duration", duration, BASE_PERIOD, 60.0)
+        steps = control_period / BASE_PERIOD
+        if control_period <= 0 or abs(steps - round(steps)) > 1e-9:
+            raise ParameterError(
+                f"control_period = {control_period!r} s must be a positive multiple of {BASE_PERIOD} s")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ParameterError(f"render_mode = {render_mode!r}: choose None or 'rgb_array'")
+        self.settings = Settings(duration=duration, peg_width=peg_width, hole_width=hole_width)
+        self.control_period = float(control_period)
+        self.render_mode = render_mode
+        self.sim = planar.PlanarArmSim(1, stiffness_scale=stiffness_scale, noise_sigma=noise_sigma,
+                                       peg_width=peg_width, hole_width=hole_width)
+        w_max = np.asarray(self.settings.w_max, dtype=np.float32)
+        self.action_space = spaces.Box(-w_max, w_max, shape=(3,), dtype=np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(6,), dtype=np.float32)
+        self._substeps = int(round(self.control_period / self.sim.dt))
+        self._max_steps = int(round(duration / self.control_period))
+        self._obs: tuple[np.ndarray, np.ndarray] | None = None
+
+    def _observe(self) -> np.ndarray:
+        self._obs = self.sim.measure()
+        return np.concatenate([self._obs[0][0], self._obs[1][0]]).astype(np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.sim.rng = self.np_random  # encoder noise comes from the env's generator
+        start = sample_starts(self.np_random, 1, self.settings)
+        if options and "start" in options:
+            start = np.asarray(options["start"], dtype=float).reshape(1, 3)
+        self.sim.reset(start)
+        self._steps = 0
+        return self._observe(), self._info()
+
+    def step(self, action):
+        if self._obs is None:
+            raise RuntimeError("call reset() before step()")
+        a = np.clip(np.asarray(action, dtype=float).reshape(3), self.action_space.low,
+                    self.action_space.high)
+        theta_m, phi_m = self._obs
+        self.sim.set_torque(np.einsum("ij,i->j", planar.jacobian(theta_m[0]), a)[None])
+        self.sim.step(self._substeps)
+        self._steps += 1
+        obs = self._observe()
+        theta_m, phi_m = self._obs
+        cost = stage_cost(planar.peg_pose(theta_m), self.sim.k * phi_m, self.settings)[0]
+        terminated = bool(self.sim.success()[0])
+        truncated = (not terminated) and self._steps >= self._max_steps
+        return obs, float(-cost * self.control_period), terminated, truncated, self._info()
+
+    def _info(self) -> dict:
+        pose = self.sim.peg_pose()[0]
+        return {"peg_pose": pose, "time": self.sim.time}
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from peginhole.plotting.planar import render_arm
+
+        theta, _ = self.sim.joint_state()
+        return render_arm(theta[0], peg_width=self.sim.peg_width, hole_width=self.sim.hole_width)
+
+
+__all__ = ["PlanarCompliantEnv"]
