@@ -238,7 +238,13 @@ def robot_urdf(g: geo.PegHoleGeometry, peg_obj: Path, extra_mass: float) -> tupl
     for ox, oy in g.peg_offsets:
         o = f'<origin xyz="{ox:.9g} {-oy:.9g} {z_peg:.9g}" rpy="0 0 0"/>'
         geom = f'<geometry><mesh filename="{peg_obj}"/></geometry>'
-        pegs += f'<collision>{o}{geom}</collision><visual>{o}{geom}<material name="peg"/></visual>'
+        if g.peg_collision == "cylinder":
+            oc = f'<origin xyz="{ox:.9g} {-oy:.9g} {z_peg + 0.5 * g.peg_length:.9g}" rpy="0 0 0"/>'
+            col = f'<geometry><cylinder radius="{g.peg_radius:.9g}" length="{g.peg_length:.9g}"/></geometry>'
+            pegs += f'<collision>{oc}{col}</collision>'
+        else:
+            pegs += f'<collision>{o}{geom}</collision>'
+        pegs += f'<visual>{o}{geom}<material name="peg"/></visual>'
     if g.pegs == 1:
         holder = f'<cylinder radius="{0.5 * g.peg_diameter + 0.01:.9g}" length="{HOLDER_THICKNESS}"/>'
     else:
@@ -295,7 +301,7 @@ class InsertionSim:
         geo.write_peg_obj(geometry, peg_obj)
         urdf, self.tool_mass, self.tool_com_z, self.tcp_offset = robot_urdf(geometry, peg_obj, spec.tool_mass_extra)
         (tmp / "robot.urdf").write_text(urdf)
-        plate, self.plate_half_x, self.plate_half_y = geo.plate_urdf(geometry)
+        plate, self.plate_half_x, self.plate_half_y = geo.plate_urdf(geometry, tmp)
         (tmp / "plate.urdf").write_text(plate)
 
         self.bc = bullet_client.BulletClient(connection_mode=pb.DIRECT)
@@ -305,7 +311,7 @@ class InsertionSim:
         bc.setGravity(0, 0, -units.engine_gravity())
         s = units.LENGTH_SCALE
         self.robot = bc.loadURDF(str(tmp / "robot.urdf"), [0, 0, 0], useFixedBase=True, globalScaling=s,
-                                 flags=pb.URDF_USE_INERTIA_FROM_FILE)
+                                 flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_USE_IMPLICIT_CYLINDER)
         self.hole_xy = np.array(HOLE_XY, float)
         self.plate = bc.loadURDF(str(tmp / "plate.urdf"),
                                  list(units.to_engine_length([HOLE_XY[0], HOLE_XY[1], PLATE_TOP_Z])),
@@ -371,12 +377,13 @@ class InsertionSim:
         ls = bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=False)
         R = np.array(bc.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
         w = units.from_engine_wrench(reaction)
-        # pybullet reports, in the tool (child) frame, the wrench the flange exerts on the tool
-        # (checked: a hanging tool reads its weight upward)
-        f_on_tool = R @ w[:3]
-        m_on_tool = R @ w[3:]
-        weight = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])
+        # pybullet reports, in the tool's inertial (COM) frame, the wrench the flange exerts on
+        # the tool about the tool's COM (checked: a hanging tool reads its weight upward and no
+        # moment at any tilt); move the moment to the sensor origin
         com = R @ np.array([0.0, 0.0, self.tool_com_z])
+        f_on_tool = R @ w[:3]
+        m_on_tool = R @ w[3:] + np.cross(com, f_on_tool)
+        weight = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])
         f_ext = -f_on_tool - weight
         m_ext = -m_on_tool - np.cross(com, weight)
         return np.concatenate([f_ext, m_ext])
@@ -417,7 +424,8 @@ class InsertionSim:
         self._servo_model(q)
         self._q_from = q.copy()
         self.max_penetration = 0.0
-        self.sensor.reset(self._true_external_wrench())
+        # the joint reaction is stale (last step of the previous episode) until we step
+        self.sensor.reset(np.zeros(6))
         raws = []
         for i in range(settle_steps):
             self._servo_substep(q, np.zeros(N_ARM))

@@ -39,6 +39,7 @@ FLOOR_THICKNESS = 0.010  # [m] below a blind hole's floor
 WALL_THICKNESS = 0.012  # [m] radial thickness of each facet box (it lies behind its facet)
 DUAL_PEG_SPACING = 0.200  # [m] axis distance of the two pegs and holes (paper 001)
 ALUMINIUM_DENSITY = 2700.0  # [kg/m^3]
+FACET_OVERLAP = 1.1  # [-] tangential half-width of a facet box over the exact polygon half-width
 
 
 @dataclass(frozen=True)
@@ -61,6 +62,7 @@ class PegHoleGeometry:
     n_facets: int = 64  # boxes around the hole wall
     peg_facets: int = 128  # vertices around the peg hull
     allow_interference: bool = False
+    peg_collision: str = "cylinder"  # "cylinder" (Bullet's implicit, exact radius) or "hull"
 
     def __post_init__(self) -> None:
         _check(self)
@@ -121,6 +123,8 @@ def _check(g: PegHoleGeometry) -> None:
         raise ParameterError("peg_length must exceed hole_depth by at least 5 mm and be <= 200 mm")
     if not 0.0 <= g.peg_chamfer <= 0.2 * g.peg_diameter:
         raise ParameterError(f"peg_chamfer = {g.peg_chamfer!r} is out of range")
+    if g.peg_collision not in ("cylinder", "hull"):
+        raise ParameterError(f"peg_collision = {g.peg_collision!r} is not allowed: choose 'cylinder' or 'hull'")
     if g.n_facets < 16 or g.peg_facets < 16:
         raise ParameterError("n_facets and peg_facets must be >= 16")
 
@@ -175,57 +179,126 @@ def _box(xyz, rpy, size, rgba=None, visual=True) -> str:
     return s
 
 
-def _hole_boxes(g: PegHoleGeometry, cx: float, cy: float, plate_thickness: float, half_cell: float,
-                visual: bool) -> list[str]:
-    """Facet boxes of one hole centred at (cx, cy); plate top at z = 0."""
-    n = g.n_facets
-    R = g.hole_radius
-    w, h = g.chamfer_width, g.chamfer_height
+def _ring(cx: float, cy: float, n: int, r_in: float, thick: float, z_top: float, z_bot: float,
+          visual: bool, phase: float = 0.0) -> list[str]:
+    """``n`` boxes whose inner faces are tangent to the circle ``r_in`` (an inscribed polygon)."""
     out = []
-    # radial depth so that the ring reaches beyond the square cell's corners
-    reach = half_cell * math.sqrt(2.0) + 0.002
+    half_w = FACET_OVERLAP * (r_in + thick) * math.tan(math.pi / n)
+    rc = r_in + 0.5 * thick
     for i in range(n):
-        phi = 2.0 * math.pi * i / n
-        c, s = math.cos(phi), math.sin(phi)
-        # wall below the chamfer: inner face at radius R
-        t_wall = max(WALL_THICKNESS, reach - R) if w == 0 else max(WALL_THICKNESS, w + 0.004)
-        half_w = 1.6 * (R + t_wall) * math.tan(math.pi / n)
-        z_top = -h
-        z_bot = -g.hole_depth - FLOOR_THICKNESS
-        rc = R + 0.5 * t_wall
-        out.append(_box((cx + rc * c, cy + rc * s, 0.5 * (z_top + z_bot)), (0, 0, phi),
-                        (t_wall, 2 * half_w, z_top - z_bot), visual=visual))
-        if w == 0:
-            continue
-        # ring at the chamfer's outer radius, full plate thickness, reaching the cell corners
-        R2 = R + w
-        t2 = max(WALL_THICKNESS, reach - R2)
-        half_w2 = 1.6 * (R2 + t2) * math.tan(math.pi / n)
-        rc2 = R2 + 0.5 * t2
-        out.append(_box((cx + rc2 * c, cy + rc2 * s, -0.5 * plate_thickness), (0, 0, phi),
-                        (t2, 2 * half_w2, plate_thickness), visual=visual))
-        # chamfer: a box whose inner face is the cone's tangent plane at this facet
-        slant = math.hypot(w, h)
-        beta = math.atan2(w, h)  # angle of the chamfer face from vertical
-        thick = 0.004
-        # face centre on the cone line, box centre pushed into material along the face normal
-        fr, fz = R + 0.5 * w, -0.5 * h
-        nr, nz = math.cos(beta), -math.sin(beta)  # outward-down normal into material
-        br, bz = fr + 0.5 * thick * nr, fz + 0.5 * thick * nz
-        half_w3 = 1.6 * (R2 + thick) * math.tan(math.pi / n)
-        # box local x = normal, z = along the slant; tilt about the tangential axis by -beta
-        out.append(_box((cx + br * c, cy + br * s, bz), (0, beta, phi),
-                        (thick, 2 * half_w3, slant), visual=visual))
-    # floor of the blind hole
-    out.append(_box((cx, cy, -g.hole_depth - 0.5 * FLOOR_THICKNESS), (0, 0, 0),
-                    (2 * R + 0.004, 2 * R + 0.004, FLOOR_THICKNESS), visual=visual))
+        phi = phase + 2.0 * math.pi * i / n
+        out.append(_box((cx + rc * math.cos(phi), cy + rc * math.sin(phi), 0.5 * (z_top + z_bot)), (0, 0, phi),
+                        (thick, 2 * half_w, z_top - z_bot), visual=visual))
     return out
 
 
-def plate_urdf(g: PegHoleGeometry, *, visual: bool = True) -> tuple[str, float, float]:
+def _line_intersection(p1, d1, p2, d2) -> np.ndarray:
+    """Intersection of the 2D lines p1 + t d1 and p2 + s d2."""
+    A = np.array([[d1[0], -d2[0]], [d1[1], -d2[1]]])
+    t = np.linalg.solve(A, np.asarray(p2, float) - np.asarray(p1, float))[0]
+    return np.asarray(p1, float) + t * np.asarray(d1, float)
+
+
+def facet_section(g: PegHoleGeometry, plate_thickness: float, r_out: float, inset: float) -> np.ndarray:
+    """(r, z) polygon [m] of one wall facet's section: wall, chamfer cone, top, back, floor.
+
+    The wall, chamfer and top lines are moved ``inset`` into the material, so that Bullet's
+    margin (added around the hull) puts the surfaces back at their nominal places.
+    """
+    R, w, h = g.hole_radius, g.chamfer_width, g.chamfer_height
+    zb = -plate_thickness
+    wall_p, wall_d = (R + inset, 0.0), (0.0, 1.0)
+    top_p, top_d = (0.0, -inset), (1.0, 0.0)
+    if w > 0:
+        beta = math.atan2(w, h)
+        n_in = np.array([math.cos(beta), -math.sin(beta)])  # into the material
+        cone_p, cone_d = np.array([R, -h]) + inset * n_in, (w, h)
+        c1 = _line_intersection(wall_p, wall_d, cone_p, cone_d)
+        c2 = _line_intersection(cone_p, cone_d, top_p, top_d)
+        pts = [(R + inset, zb), tuple(c1), tuple(c2)]
+    else:
+        pts = [(R + inset, zb), (R + inset, -inset)]
+    pts += [(r_out, -inset), (r_out, zb)]
+    return np.array(pts)
+
+
+def write_facet_obj(g: PegHoleGeometry, plate_thickness: float, r_out: float, path: Path) -> None:
+    """One wall facet as a convex hull (OBJ), centred on the +x axis; the ring rotates copies.
+
+    Its side planes pass through the hole axis at ± FACET_OVERLAP·pi/n_facets: they and the
+    back lie in material, so neighbouring facets may overlap. The inner faces are flat
+    (tangent to the nominal circle at the facet's middle, an inscribed polygon).
+    """
+    sec = facet_section(g, plate_thickness, r_out, HULL_MARGIN)
+    k = FACET_OVERLAP * math.tan(math.pi / g.n_facets)
+    verts = []
+    for sign in (-1.0, 1.0):
+        for r, z in sec:
+            verts.append((r, sign * k * r, z))
+    n = len(sec)
+    lines = [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in verts]
+    for i in range(n):
+        j = (i + 1) % n
+        lines.append(f"f {i + 1} {j + 1} {j + n + 1} {i + n + 1}")
+    lines.append("f " + " ".join(str(i + 1) for i in range(n)))
+    lines.append("f " + " ".join(str(n + i + 1) for i in reversed(range(n))))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _mesh(xyz, rpy, filename: str, visual: bool) -> str:
+    o = f'<origin xyz="{xyz[0]:.9g} {xyz[1]:.9g} {xyz[2]:.9g}" rpy="{rpy[0]:.9g} {rpy[1]:.9g} {rpy[2]:.9g}"/>'
+    geom = f'<geometry><mesh filename="{filename}"/></geometry>'
+    s = f"<collision>{o}{geom}</collision>\n"
+    if visual:
+        s += f'<visual>{o}{geom}<material name="alu"/></visual>\n'
+    return s
+
+
+def _ring(cx: float, cy: float, n: int, r_in: float, thick: float, z_top: float, z_bot: float,
+          visual: bool) -> list[str]:
+    """``n`` boxes whose inner faces are tangent to the circle ``r_in`` (an inscribed polygon)."""
+    out = []
+    half_w = FACET_OVERLAP * (r_in + thick) * math.tan(math.pi / n)
+    rc = r_in + 0.5 * thick
+    for i in range(n):
+        phi = 2.0 * math.pi * i / n
+        out.append(_box((cx + rc * math.cos(phi), cy + rc * math.sin(phi), 0.5 * (z_top + z_bot)), (0, 0, phi),
+                        (thick, 2 * half_w, z_top - z_bot), visual=visual))
+    return out
+
+
+RIM_WIDTH = 0.002  # [m] radial width of the facet hulls' top face beyond the chamfer
+COARSE_GAP = 0.0004  # [m] coarse ring's inner face behind the chamfer's outer edge
+N_COARSE = 16  # boxes of the coarse ring behind the facets
+
+
+def _hole_parts(g: PegHoleGeometry, cx: float, cy: float, plate_thickness: float, half_cell: float,
+                facet_obj: str, visual: bool) -> list[str]:
+    """Collision shapes of one hole centred at (cx, cy); plate top at z = 0.
+
+    ``n_facets`` convex hulls, each holding one facet's wall, chamfer and rim faces: the
+    wall-chamfer and chamfer-top edges are then edges *of one convex shape*, rounded by the
+    margin, so a peg corner gets a correct contact normal there (separate boxes meeting at the
+    edge gave a wrong normal that let an oversized peg slip past the chamfer). Behind them a
+    coarse box ring fills the plate out to the square cell of the frame.
+    """
+    out = []
+    for i in range(g.n_facets):
+        phi = 2.0 * math.pi * i / g.n_facets
+        out.append(_mesh((cx, cy, 0.0), (0, 0, phi), facet_obj, visual))
+    r_coarse = g.hole_radius + g.chamfer_width + COARSE_GAP
+    reach = half_cell * math.sqrt(2.0) + 0.002 - r_coarse
+    out += _ring(cx, cy, N_COARSE, r_coarse, reach, 0.0, -plate_thickness, visual)
+    out.append(_box((cx, cy, -g.hole_depth - 0.5 * FLOOR_THICKNESS), (0, 0, 0),
+                    (2 * g.hole_radius + 0.004, 2 * g.hole_radius + 0.004, FLOOR_THICKNESS), visual=visual))
+    return out
+
+
+def plate_urdf(g: PegHoleGeometry, directory: Path, *, visual: bool = True) -> tuple[str, float, float]:
     """URDF text of the static plate; plate top at z = 0 of the base frame, holes on the x axis.
 
-    Returns ``(urdf, half_length_x, half_width_y)`` of the plate in metres.
+    Writes the facet hull ``facet.obj`` into ``directory``. Returns ``(urdf, half_length_x,
+    half_width_y)`` of the plate in metres.
     """
     R2 = g.hole_radius + g.chamfer_width
     half_cell = R2 + 0.003
@@ -234,8 +307,13 @@ def plate_urdf(g: PegHoleGeometry, *, visual: bool = True) -> tuple[str, float, 
     half_y = half_cell + PLATE_MARGIN
     half_x = float(np.max(np.abs(xs))) + half_cell + PLATE_MARGIN
     parts = []
+    r_out = g.hole_radius + g.chamfer_width + RIM_WIDTH
+    # the coarse ring's polygon corners must stay under the facets' rim
+    assert (g.hole_radius + g.chamfer_width + COARSE_GAP) / math.cos(math.pi / N_COARSE) < r_out
+    facet_obj = Path(directory) / "facet.obj"
+    write_facet_obj(g, thickness, r_out, facet_obj)
     for x in xs:
-        parts += _hole_boxes(g, float(x), 0.0, thickness, half_cell, visual)
+        parts += _hole_parts(g, float(x), 0.0, thickness, half_cell, str(facet_obj), visual)
     # frame around the square cells: two long strips in y and blocks between the cells in x
     zc = -0.5 * thickness
     strip = half_y - half_cell
