@@ -27,7 +27,7 @@ class PlanarCompliantEnv(gym.Env):
     ## Action Space
 
     ``Box(-w_max, w_max, (3,), float32)``: ``(w_x [N], w_y [N], w_theta [Nm])``, held for one
-    control period (0.01 s by default). Default ``w_max = (10, 10, 0.2)``.
+    control period (0.01 s by default). Default ``w_max = (5, 5, 0.1)``.
 
     ## Observation Space
 

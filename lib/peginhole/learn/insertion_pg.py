@@ -58,11 +58,11 @@ class Settings:
     """estimated start (x [m], y [m], theta [rad]) of the peg bottom relative to the hole mouth"""
     start_deviation: tuple[float, float, float] = (0.04, 0.01, math.radians(5))
     """half-widths of the uniform random deviation from the estimated start"""
-    sigma_z: tuple[float, float, float] = (0.5, 0.5, 0.005)
+    sigma_z: tuple[float, float, float] = (0.2, 0.2, 0.002)
     """std of the perturbation Z on (w_x [N], w_y [N], w_theta [Nm])"""
-    alpha: float = 0.2
+    alpha: float = 0.6
     """learning-rate scale: eta = alpha * diag(sigma_z^2) [1/cost]"""
-    w_max: tuple[float, float, float] = (10.0, 10.0, 0.2)
+    w_max: tuple[float, float, float] = (5.0, 5.0, 0.1)
     """bound on |w_x| [N], |w_y| [N], |w_theta| [Nm]: w is clipped after each update (actuator limit)"""
     c1: float = 100.0
     """C1, weight of the squared position error [1/m^2]"""

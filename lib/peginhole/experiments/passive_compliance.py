@@ -1,0 +1,222 @@
+"""Notebook 04 (paper 002, passive compliance): its parameters and the thin composition
+functions it calls. Mechanisms live in :mod:`peginhole.sim.planar` and
+:mod:`peginhole.learn.insertion_pg`; this module only wires them into the paper's tables.
+
+One learning seed trains every condition of Tables II-IV and Fig. 8 at once (all arms in one
+pymunk space, :func:`train_and_evaluate_seed`), then evaluates each learned policy in the
+same 50 tests; the notebook maps that over seeds and reads the tables off the result.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from peginhole.config import NotebookConfig, ParameterError, bounded
+from peginhole.learn import insertion_pg as L
+from peginhole.seeding import seed_everything
+from peginhole.sim import planar
+
+# paper values used for plot annotations only (the ledger reads data/paper_claims.yaml)
+PAPER_TABLE2 = {1.0: 1.0, 2.0: 0.9, 3.0: 0.5, 4.0: 0.0, 8.0: 0.0}
+PAPER_TABLE3 = {(0.01, 1.0): 1.0, (0.01, 2.0): 0.95, (0.01, 3.0): 0.0, (0.01, 4.0): 0.0,
+                (0.02, 1.0): 1.0, (0.02, 2.0): 0.7, (0.04, 1.0): 0.82, (0.04, 2.0): 0.14}
+PAPER_TABLE4 = {1.0: 1.0, 2.0: 0.58, 3.0: 0.46}
+PAPER_NOISE_ERRORS = {"position [mm]": 17.0, "angle [deg]": 3.5, "force [Nm]": 1.5}
+SMALL_GAP_HOLE = 0.0405  # [m] 40 mm peg in a 40.5 mm hole: the 0.5 mm gap of Section V-A
+
+
+@dataclass
+class Config(NotebookConfig):
+    """Parameters of notebook 04 (mirrors its ``parameters`` cell)."""
+
+    seeds: int = bounded(5, 1, 50)
+    """independent learning seeds (0, 1, ..., seeds-1); every success rate is over these"""
+    trials: int = bounded(300, 2, 5000)
+    """learning trials per seed and condition (paper: 300)"""
+    duration: float = bounded(2.0, 0.1, 10.0)
+    """length of one trial [s] (paper: 2 s)"""
+    tests: int = bounded(50, 1, 500)
+    """evaluation rollouts per learned policy (paper: 50)"""
+    stiffness: list[float] = bounded([1.0, 2.0, 3.0, 4.0, 8.0, 100.0], 0.1, 1000.0)
+    """spring multipliers of Table II and Fig. 8 (noise-free, 0.01 s control)"""
+    noise_levels: list[float] = bounded([0.01, 0.02, 0.04], 0.0, 0.2)
+    """encoder noise sigma_n [rad] of Table III"""
+    noise_stiffness: list[float] = bounded([1.0, 2.0, 3.0, 4.0], 0.1, 1000.0)
+    """spring multipliers of Table III (all run at every noise level)"""
+    slow_period: float = bounded(0.1, 0.01, 0.5)
+    """control period [s] of Table IV (paper: 0.1 s)"""
+    slow_stiffness: list[float] = bounded([1.0, 2.0, 3.0], 0.1, 1000.0)
+    """spring multipliers of Table IV"""
+    alpha: float = bounded(0.6, 1e-6, 100.0)
+    """learning-rate scale: eta = alpha * diag(sigma_z^2)"""
+    sigma_z: list[float] = bounded([0.2, 0.2, 0.002], 1e-6, 100.0)
+    """std of the exploration noise Z on (w_x [N], w_y [N], w_theta [Nm])"""
+    w_max: list[float] = bounded([5.0, 5.0, 0.1], 1e-3, 1000.0)
+    """bounds on |w_x| [N], |w_y| [N], |w_theta| [Nm] (actuator limit; w is clipped)"""
+    c1: float = bounded(100.0, 0.0, 1e6)
+    """C1, weight of the squared position error [1/m^2]"""
+    c2: float = bounded(0.1, 0.0, 1e6)
+    """C2, weight of the spring-torque term [1/Nm]"""
+    gamma: float = bounded(3.0, 0.0, 1e4)
+    """Gamma, spring-torque threshold of the force term [Nm]"""
+    render_gif: bool = True
+    """write animated GIFs of a learned insertion from each side"""
+
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "trials": 40, "tests": 10}
+
+    def check(self) -> None:
+        if len(self.sigma_z) != 3 or len(self.w_max) != 3:
+            raise ParameterError("sigma_z and w_max need three values (x, y, theta)")
+        steps = self.slow_period / L.BASE_PERIOD
+        if abs(steps - round(steps)) > 1e-9:
+            raise ParameterError(f"slow_period = {self.slow_period!r} must be a multiple of 0.01 s")
+        if 1.0 not in self.stiffness:
+            raise ParameterError("stiffness must include 1.0 (the original arm)")
+
+    # ---------------------------------------------------------------- derived
+    def settings(self) -> L.Settings:
+        return L.Settings(duration=self.duration, alpha=self.alpha, sigma_z=tuple(self.sigma_z),
+                          w_max=tuple(self.w_max), c1=self.c1, c2=self.c2, gamma=self.gamma)
+
+    def conditions(self) -> dict[str, L.Condition]:
+        """Every learning condition, keyed ``table2/4x``, ``table3/0.02/2x``, ``table4/3x``."""
+        out = {f"table2/{_x(s)}": L.Condition(s) for s in self.stiffness}
+        for sig in self.noise_levels:
+            for s in self.noise_stiffness:
+                out[f"table3/{sig:g}/{_x(s)}"] = L.Condition(s, noise_sigma=sig)
+        for s in self.slow_stiffness:
+            out[f"table4/{_x(s)}"] = L.Condition(s, control_period=self.slow_period)
+        return out
+
+
+def _x(s: float) -> str:
+    return f"{s:g}x"
+
+
+# ---------------------------------------------------------------- one seed
+def train_and_evaluate_seed(seed: int, conditions: dict[str, L.Condition], settings: L.Settings,
+                            trials: int, tests: int) -> dict[str, Any]:
+    """Algorithm 1 for every condition (300 trials), then ``tests`` evaluations of each
+    learned policy from the same random starts, plus the 1x policy in the 0.5 mm gap.
+
+    Returns plain arrays keyed by condition: learning ``curves`` (trials,), learned ``W``,
+    ``visits``, test ``success`` (tests,), and the noise measurements of the tests.
+    """
+    rng = seed_everything(seed)
+    names, conds = list(conditions), list(conditions.values())
+    result = L.train(conds, settings, trials, rng)
+    test_rng = np.random.default_rng([seed, 1])  # the tests' starts and encoder noise
+    starts = L.sample_starts(test_rng, tests, settings)
+    ev = L.evaluate(result.W, conds, settings, tests, test_rng, starts=starts, record=True)
+    gap = L.evaluate(result.W[[names.index("table2/1x")]], [conds[names.index("table2/1x")]],
+                     settings, tests, test_rng, starts=starts, hole_width=SMALL_GAP_HOLE)
+    C = len(conds)
+    shape = (C, tests)
+    pos_err = np.linalg.norm(ev.sensed[..., :2] - ev.poses[..., :2], axis=-1).reshape(C, tests, -1)
+    ang_err = np.abs(ev.sensed[..., 2] - ev.poses[..., 2]).reshape(C, tests, -1)
+    force_err = np.abs(ev.force[..., 1] - ev.force[..., 0]).reshape(C, tests, -1)
+    return {
+        "names": names,
+        "curves": dict(zip(names, result.curves)),
+        "train_success": dict(zip(names, result.success)),
+        "W": dict(zip(names, result.W)),
+        "visits": dict(zip(names, result.visits)),
+        "success": dict(zip(names, ev.success.reshape(shape))),
+        "test_cost": dict(zip(names, ev.cost.reshape(shape))),
+        "gap_success": gap.success,
+        "max_errors": {n: {"position [mm]": 1000 * pos_err[i].max(),
+                           "angle [deg]": math.degrees(ang_err[i].max()),
+                           "force [Nm]": force_err[i].max()} for i, n in enumerate(names)},
+    }
+
+
+# ---------------------------------------------------------------- tables and claim tests
+def per_seed(results: list[dict], key: str, name: str) -> np.ndarray:
+    """``results[s][key][name]`` stacked over seeds."""
+    return np.array([r[key][name] for r in results])
+
+
+def success_rates(results: list[dict], name: str) -> np.ndarray:
+    """Per-seed test success ratio of one condition."""
+    return per_seed(results, "success", name).mean(axis=1)
+
+
+def converged(curve: np.ndarray, window: int) -> bool:
+    """The learning-curve test of Fig. 5 (stated in the notebook): the mean cost of the last
+    ``window`` trials is below half that of the first ``window``, and the last two windows
+    differ by less than 10% of the first."""
+    first, last, prev = curve[:window].mean(), curve[-window:].mean(), curve[-2 * window:-window].mean()
+    return bool(last < 0.5 * first and abs(last - prev) < 0.1 * first)
+
+
+def trials_to_fraction(curve: np.ndarray, fraction: float, smooth: int = 10) -> int:
+    """First trial at which the running mean (``smooth`` trials) of the cost falls to
+    ``fraction`` of its first value; ``len(curve)`` if it never does (Fig. 8 test)."""
+    k = np.ones(smooth) / smooth
+    run = np.convolve(curve, k, mode="valid")
+    below = np.nonzero(run <= fraction * run[0])[0]
+    return int(below[0] + smooth - 1) if below.size else len(curve)
+
+
+def non_increasing(values, slack: float = 0.05) -> bool:
+    """Each value is at most its predecessor plus ``slack`` (evaluation noise)."""
+    v = np.asarray(values, dtype=float)
+    return bool(np.all(v[1:] <= v[:-1] + slack))
+
+
+def weight_signs(W: np.ndarray, visits: np.ndarray, grid=None, min_visits: float = 1.0) -> dict:
+    """Fractions of well-visited nodes whose learned weight has the paper's sign (Fig. 6):
+    ``w_x`` towards the hole (theta = 0 plane, x != 0), ``w_y`` down (theta = 0 plane),
+    ``w_theta`` towards upright (theta != 0)."""
+    grid = grid or L.paper_grid()
+    pts = grid.node_points()
+    seen = visits >= min_visits
+    plane = np.isclose(pts[:, 2], 0.0)
+    fx = seen & plane & ~np.isclose(pts[:, 0], 0.0)
+    ft = seen & ~np.isclose(pts[:, 2], 0.0)
+    fy = seen & plane
+    frac = lambda mask, ok: float(ok[mask].mean()) if mask.any() else float("nan")  # noqa: E731
+    return {"wx_to_hole": frac(fx, np.sign(W[:, 0]) == -np.sign(pts[:, 0])),
+            "wy_down": frac(fy, W[:, 1] < 0),
+            "wtheta_upright": frac(ft, np.sign(W[:, 2]) == -np.sign(pts[:, 2])),
+            "n_nodes": {"x": int(fx.sum()), "y": int(fy.sum()), "theta": int(ft.sum())}}
+
+
+def approach_rollouts(W: np.ndarray, settings: L.Settings, *, offsets=(0.03, -0.03), n: int = 3,
+                      seed: int = 0) -> dict[str, L.Rollout]:
+    """Noise-free rollouts of one learned 1x policy from the right (+x) and the left (-x) of
+    the hole, ``n`` each at heights spread around the estimated start (Fig. 7)."""
+    out = {}
+    for side, dx in zip(("right", "left"), offsets):
+        starts = np.array([[dx, settings.start[1] + dy, 0.0] for dy in np.linspace(-0.01, 0.01, n)])
+        out[side] = L.evaluate(W[None], [L.Condition(1.0)], settings, n,
+                               np.random.default_rng(seed), starts=starts, record=True)
+    return out
+
+
+def clockwise_before_insertion(r: L.Rollout) -> np.ndarray:
+    """Per rollout: the largest clockwise peg rotation [deg] before the peg is in the hole
+    (its bottom below the mouth), i.e. ``max(-tilt)`` over that part of the path."""
+    out = []
+    for pose in r.poses:
+        inside = np.nonzero(pose[:, 1] < 0.0)[0]
+        end = inside[0] if inside.size else len(pose)
+        out.append(math.degrees(max(0.0, (-pose[: max(end, 1), 2]).max())))
+    return np.array(out)
+
+
+def gravity_deflection_mm() -> float:
+    """Tip deflection of the horizontally stretched arm under gravity [mm] (Section III-A)."""
+    return 1000 * planar.gravity_tip_deflection()
+
+
+def insertion_frames(r: L.Rollout, index: int = 0, label: str = "", every: int = 2) -> list:
+    """RGB frames of one recorded rollout for a GIF."""
+    from peginhole.plotting.planar import render_arm
+
+    return [render_arm(th, label=f"{label}  t = {k * 0.01:.2f} s")
+            for k, th in enumerate(r.thetas[index]) if k % every == 0]
