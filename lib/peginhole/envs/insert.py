@@ -80,7 +80,9 @@ class InsertEnv(gym.Env):
     ``info`` carries: ``depth_mm`` (insertion depth of the peg tip(s) below the plate top; for
     two pegs the shallower), ``wrench`` (6, [N, N, N, Nm, Nm, Nm], base frame, as the sensor
     reads it), ``success``, ``unsafe``, ``max_penetration_mm`` (deepest peg-plate penetration
-    seen this episode, any contact, sampled every physics step), ``true_wrench`` (noise-free),
+    seen this episode, any contact, sampled every physics step), ``wrench_tcp`` (the sensor's
+    reading with its moment moved to the TCP, as a controller's tool-frame transform does),
+    ``true_wrench`` (noise-free, at the sensor origin),
     ``tcp_pos_m``, ``tilt_rad`` (3), ``offset_mm`` (lateral offset of the peg from its hole),
     ``ik_residual``.
 
@@ -241,9 +243,13 @@ class InsertEnv(gym.Env):
         tips = self.sim.peg_tips(pos, R)
         holes = self.sim.hole_centres()
         k = int(np.argmax(tips[:, 2]))  # the shallower peg
+        w = self.sim.wrench
+        r = pos - self.sim.sensor_origin()  # sensor origin → TCP
+        w_tcp = np.concatenate([w[:3], w[3:] - np.cross(r, w[:3])])
         return {
             "depth_mm": float((arm3d.PLATE_TOP_Z - tips[k, 2]) * 1e3),
             "wrench": self.sim.wrench.copy(),
+            "wrench_tcp": w_tcp,
             "true_wrench": self.sim.true_wrench.copy(),
             "success": bool(success),
             "unsafe": bool(unsafe),

@@ -359,6 +359,12 @@ class InsertionSim:
         offs = np.column_stack([self.g.peg_offsets[:, 0], -self.g.peg_offsets[:, 1], np.zeros(self.g.pegs)])
         return pos + offs @ R.T
 
+    def sensor_origin(self) -> np.ndarray:
+        """Position [m] of the F/T sensor origin (the flange) in the base frame."""
+        ls = self.bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=True)
+        return units.from_engine_length(ls[4]) - self.tool_com_z * np.array(
+            self.bc.getMatrixFromQuaternion(ls[5])).reshape(3, 3)[:, 2]
+
     def hole_centres(self) -> np.ndarray:
         """(pegs, 3) hole centres on the plate top [m], base frame."""
         offs = self.g.peg_offsets
