@@ -132,6 +132,18 @@ def test_eqs_7_and_8_by_hand():
     assert np.allclose(gvf.z, x0)  # gamma_3 = 0 cleared the old trace
 
 
+def test_start_episode_cuts_the_trace_of_a_truncated_episode():
+    gvf = GVF(3, gamma=0.9, alpha=0.1, lam=0.9)
+    gvf.learn(np.array([0]), 1.0, 0.9, np.array([1]))
+    gvf.learn(np.array([1]), 1.0, 0.9, np.array([2]))
+    assert gvf.z[0] > 0  # the trace still remembers state 0
+    gvf.start_episode()  # a reset that is not an event (e.g. a time limit)
+    w = gvf.w.copy()
+    delta = gvf.learn(np.array([2]), 1.0, 0.9, np.array([0]), rho=0.5)
+    assert np.array_equal(gvf.z, [0.0, 0.0, 0.5])
+    assert np.allclose(gvf.w - w, [0.0, 0.0, 0.1 * delta * 0.5])
+
+
 def test_index_and_dense_features_learn_identically():
     coder = TileCoder([0.0], [1.0], [4], n_tilings=4, memory_size=8)  # hashed: collisions
     assert coder.hashed == (True,)

@@ -154,6 +154,10 @@ def test_hashing_stays_in_memory_is_deterministic_and_consistent_with_dense():
     w = np.random.default_rng(1).normal(size=1024)
     assert np.allclose(coder.dense(x) @ w, w[idx].sum(-1))
     assert np.all(coder.dense(x).sum(-1) == 10)
+    # the tiling number is part of the hash: one point's ten tiles rarely collide
+    # (about 10 * 9 / 2 / 1024 = 4 % of points have a collision)
+    distinct = np.array([len(set(row)) for row in idx.tolist()])
+    assert distinct.mean() > 9.9
     # the hash spreads tiles over the memory: 300 points x 10 tilings touch most entries
     assert len(np.unique(idx)) > 900
     # nearby points still share tiles after hashing (same tiles hash to the same entry)
