@@ -301,6 +301,37 @@ def test_same_seed_gives_bit_identical_weights():
     assert np.abs(first).sum() > 0  # something was learned
 
 
+def test_paper_target_policies_are_learned_from_behaviour_data_with_tile_coding():
+    """Eqs. 19, 22, 23 over a continuous 2-D state: the cumulant is 1 when the action moves
+    along x (or y), so the answer is pi(x) / (1 - gamma) everywhere -- 0.6 under pi1 but 0.2
+    under mu; 0.8 for y under pi2 (rho = 4 on y) but 0.2 under mu."""
+    gamma, steps = 0.5, 10000
+    coder = TileCoder([0.0, 0.0], [1.0, 1.0], [2, 2], n_tilings=4)
+    rng = np.random.default_rng(7)
+    xs = coder.indices(rng.uniform(0, 1, (steps + 1, 2)))
+    actions = rng.choice(6, size=steps, p=BEHAVIOUR_POLICY)
+    moves_along = lambda d: (lambda o, a, o2: float(a == DIRECTIONS.index(d)))
+    alpha = 0.05 / coder.n_active
+    horde = Horde([
+        GVF(coder.n_features, name="x_pi1", gamma=gamma, target=TARGET_POLICY_1, alpha=alpha,
+            lam=0.5, cumulant=moves_along("x")),
+        GVF(coder.n_features, name="y_pi2", gamma=gamma, target=TARGET_POLICY_2, alpha=alpha,
+            lam=0.5, cumulant=moves_along("y")),
+        GVF(coder.n_features, name="x_mu", gamma=gamma, alpha=alpha, lam=0.5,
+            cumulant=moves_along("x")),
+    ])
+    averaged = np.zeros((3, coder.n_features))
+    for t in range(steps):
+        a = int(actions[t])
+        horde.update(xs[t], xs[t + 1], action=a, behaviour_prob=BEHAVIOUR_POLICY[a])
+        if t >= steps // 2:
+            averaged += horde.weights / (steps - steps // 2)
+    truth = np.array([TARGET_POLICY_1[0], TARGET_POLICY_2[1], BEHAVIOUR_POLICY[0]]) / (1 - gamma)
+    assert np.allclose(truth, [0.6, 0.8, 0.2])
+    learned = coder.dense(rng.uniform(0, 1, (50, 2))) @ averaged.T
+    assert np.abs(learned.mean(axis=0) - truth).max() < 0.08
+
+
 def test_paper_policies():
     assert DIRECTIONS == ("x", "y", "z", "rx", "ry", "rz")
     for p in (BEHAVIOUR_POLICY, TARGET_POLICY_1, TARGET_POLICY_2):
