@@ -219,8 +219,9 @@ def test_true_returns_by_hand():
 
 # --------------------------------------------------------------------------------------
 def test_off_policy_td_diverges_on_the_w_2w_example_and_gtd_does_not():
-    """Sutton & Barto Example 11.1: features 1 -> 2, cumulant 0, only this transition
-    updated. Eq. 8 multiplies w by 1 + alpha (2 gamma - 1) per step; GTD(lambda) goes to 0."""
+    """The two-state example opening Sutton & Barto section 11.2: features 1 -> 2, cumulant
+    0, only this transition updated. Eq. 8 multiplies w by 1 + alpha (2 gamma - 1) per
+    step; GTD(lambda) goes to 0."""
     x, x_next, gamma = np.array([1.0]), np.array([2.0]), 0.9
     td = GVF(1, gamma=gamma, alpha=0.1, lam=0.0)
     gtd = GVF(1, gamma=gamma, alpha=0.1, lam=0.0, method="gtd", beta=0.1)

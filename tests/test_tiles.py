@@ -88,7 +88,8 @@ def test_range_edges_are_inside_and_distinct():
 
 def test_out_of_range_raises_a_one_line_error_or_clips():
     coder = TileCoder([0.0, -1.0], [1.0, 1.0], 4, n_tilings=4, names=("depth", "Fz"))
-    with pytest.raises(ParameterError, match=r"Fz = 1\.5 is outside its tile-coding range \[-1\.0, 1\.0\]") as e:
+    message = r"Fz = 1\.5 is outside its tile-coding range \[-1\.0, 1\.0\]"
+    with pytest.raises(ParameterError, match=message) as e:
         coder.indices([0.5, 1.5])
     assert "\n" not in str(e.value)
     with pytest.raises(ParameterError, match="depth"):
@@ -99,7 +100,7 @@ def test_out_of_range_raises_a_one_line_error_or_clips():
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    (dict(low=[0, 0], high=[1, 1, 1], bins=4), "high has 3 entries but the inputs number 3|low has 2"),
+    (dict(low=[0, 0], high=[1, 1, 1], bins=4), "low has 2 entries but the inputs number 3"),
     (dict(low=[0.0], high=[0.0], bins=4), r"x\[0\] must have low < high"),
     (dict(low=[0.0], high=[np.inf], bins=4), "must be finite"),
     (dict(low=[0.0], high=[1.0], bins=0), "bins must be integers >= 1"),

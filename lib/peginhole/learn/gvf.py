@@ -29,18 +29,18 @@ Learning rules, as implemented (``method``)
     rho_t   = pi(a_t | s_t) / mu(a_t | s_t)                                 (8)
 
 The trace is *accumulating* and carries the per-decision importance ratio ``rho_t``: this
-is eq. 8 exactly, and it is Sutton & Barto's off-policy TD(lambda) (2nd ed., eq. 12.28 with
-accumulating traces; Precup, Sutton & Dasgupta 2001). Note the two discounts: the trace
-decays with ``gamma_t`` (the continuation of the *current* state, i.e. the ``gamma_{t+1}``
-of the previous transition), the TD error bootstraps with ``gamma_{t+1}``, as eq. 7 prints
-them. A continuation of 0 therefore both stops bootstrapping and clears the trace.
+is eq. 8 exactly, and it is the off-policy TD(lambda) of Sutton & Barto (2nd ed., section
+12.9) and of Precup, Sutton & Dasgupta (2001). Note the two discounts: the trace decays
+with ``gamma_t`` (the continuation of the *current* state, i.e. the ``gamma_{t+1}`` of the
+previous transition), the TD error bootstraps with ``gamma_{t+1}``, as eq. 7 prints them.
+A continuation of 0 therefore both stops bootstrapping and clears the trace.
 
 **Known risk.** With function approximation and off-policy data, this semi-gradient rule
 has no convergence guarantee and can diverge (Baird's counterexample; Sutton & Barto
 section 11.2). With tabular features it converges to the target policy's values (tested),
 and with tile coding and a target close to the behaviour policy it is usually well behaved,
 which is the paper's setting. The tests show the divergence on the two-state "w -> 2w"
-example of Sutton & Barto (Example 11.1).
+example at the start of Sutton & Barto's section 11.2.
 
 ``"gtd"`` -- GTD(lambda) (Maei 2011; the learner of the Horde architecture, Sutton et al.
 2011, which the paper's ref. [29] on GVFs appears to follow; the reference list is not in
@@ -149,8 +149,9 @@ def to_signal_scale(prediction: float | np.ndarray, gamma: float) -> float | np.
     return _same_kind(prediction, (1.0 - float(g)) * np.asarray(prediction, dtype=float))
 
 
-def true_returns(cumulants: Sequence[float] | np.ndarray, continuations: Sequence[float] | np.ndarray | float,
-                 *, final_value: float = 0.0) -> np.ndarray:
+def true_returns(cumulants: Sequence[float] | np.ndarray,
+                 continuations: Sequence[float] | np.ndarray | float, *,
+                 final_value: float = 0.0) -> np.ndarray:
     """Returns ``G_t = C_{t+1} + gamma_{t+1} G_{t+1}`` along one recorded trajectory (eq. 5).
 
     Args:
@@ -463,7 +464,8 @@ def _probability_like(name: str, value: Any) -> np.ndarray:
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ParameterError(f"{name} = {value!r} must be a number or an array of numbers") from None
+        raise ParameterError(
+            f"{name} = {value!r} must be a number or an array of numbers") from None
     if not np.all(np.isfinite(a)) or np.any(a < 0.0) or np.any(a > 1.0):
         shown = value if a.ndim == 0 else f"an array with range [{np.nanmin(a)}, {np.nanmax(a)}]"
         raise ParameterError(f"{name} = {shown} must lie in [0, 1]")

@@ -289,7 +289,8 @@ class TileCoder:
         return np.minimum(s, self._s_top)
 
     @staticmethod
-    def _check_groups(groups: Sequence[Sequence[int]] | None, d: int) -> tuple[tuple[int, ...], ...]:
+    def _check_groups(groups: Sequence[Sequence[int]] | None,
+                      d: int) -> tuple[tuple[int, ...], ...]:
         if groups is None:
             return (tuple(range(d)),)
         out = []
