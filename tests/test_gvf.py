@@ -211,6 +211,13 @@ def test_time_scale_helpers_follow_section_2b():
         gamma_for_time_scale(0.5)
 
 
+def test_scaled_cumulant_follows_eq_20():
+    # away from the event (gamma = 1) the signal does not count; at the event it all does
+    assert np.array_equal(scaled_cumulant(0.8, np.array([1.0, 1.0, 0.0])), [0.0, 0.0, 0.8])
+    assert scaled_cumulant(np.array([2.0, -1.0]), 0.75) == pytest.approx([0.5, -0.25])
+    assert isinstance(scaled_cumulant(2.0, 0.5), float)
+
+
 def test_true_returns_by_hand():
     g = true_returns([1.0, 0.0, 2.0], [0.5, 0.5, 0.0])
     assert np.allclose(g, [1.0 + 0.5 * 1.0, 0.5 * 2.0, 2.0])

@@ -42,8 +42,8 @@ and with tile coding and a target close to the behaviour policy it is usually we
 which is the paper's setting. The tests show the divergence on the two-state "w -> 2w"
 example at the start of Sutton & Barto's section 11.2.
 
-``"gtd"`` -- GTD(lambda) (Maei 2011; the learner of the Horde architecture, Sutton et al.
-2011, which the paper's ref. [29] on GVFs appears to follow; the reference list is not in
+``"gtd"`` -- GTD(lambda) (Maei 2011), the learner of the Horde architecture that introduced
+GVFs (Sutton et al. 2011; probably the paper's ref. [29], but the reference list is not in
 the text we have). Same question, same trace, plus a second weight vector ``h`` with step
 size ``beta`` that corrects the update so that it follows the gradient of the projected
 Bellman error, which makes it convergent off-policy under linear function approximation::
@@ -51,8 +51,8 @@ Bellman error, which makes it convergent off-policy under linear function approx
     w += alpha (delta_t z_t - gamma_{t+1} (1 - lambda) (z_t . h) phi_{t+1})
     h += beta  (delta_t z_t - (h . phi_t) phi_t)
 
-It is offered because eq. 8's divergence risk is real; the paper does not use it, so the
-notebook's default is ``"td"`` and it says so when it uses the other.
+It is offered because eq. 8's divergence risk is real. The paper does not use it, so the
+default here is ``"td"``; a notebook that switches to ``"gtd"`` must say so.
 
 Everything else the paper leaves open (step size, lambda, the reading of the 1024-entry
 hashing, episode boundaries) is listed in ``docs/gvf.md``.
@@ -486,5 +486,5 @@ def _policy(name: str, probs: Sequence[float]) -> tuple[float, ...]:
 
 
 def _same_kind(like: Any, value: np.ndarray) -> float | np.ndarray:
-    """A Python float for scalar input, an array otherwise."""
-    return float(value) if np.ndim(like) == 0 else np.asarray(value)
+    """A Python float for a scalar result, an array otherwise."""
+    return float(value) if np.ndim(value) == 0 else np.asarray(value)
