@@ -50,7 +50,8 @@ class SimSpec:
     """Numerical and servo settings of the simulator (SI)."""
 
     physics_dt: float = 1e-3  # [s] 1 kHz: coarser steps let a tight fit's wall penetrate
-    solver_iterations: int = 50  # Bullet's default; fewer let contacts drift
+    solver_iterations: int = 300  # cap; the solver stops early at its residual threshold. 50-100
+    # left an interference-fitted peg at 200 N forced 0.15 mm into the wall (see docs/sim3d.md)
     friction: float = FRICTION_AL_AL  # [-]
     servo_bandwidth: float = 150.0  # [rad/s] joint servo natural frequency (about 24 Hz)
     servo_damping: float = 1.0  # [-] joint servo damping ratio

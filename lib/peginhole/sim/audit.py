@@ -127,7 +127,7 @@ def press_setpoint(env, *, force: float = 10.0, B_z: float = 1000.0, steps: int 
 
 
 def offset_information(env, *, offset_mm: float = 2.0, n_dirs: int = 12, force: float = 10.0, steps: int = 60,
-                       B=(3000.0, 3000.0, 1000.0, 30.0, 30.0, 1e12)) -> dict:
+                       B=(300.0, 300.0, 1000.0, 1e12, 1e12, 1e12)) -> dict:
     """Press near the hole from ``n_dirs`` directions; compare the moment's direction with the
     offset's. For a peg offset by d from the hole, the plate supports it on the far side, so
     (−M_y, M_x) should point along d.

@@ -1,0 +1,137 @@
+"""Physical tests of the 3D contact simulator: each must fail on a fake sim.
+
+Scenario code lives in :mod:`peginhole.sim.audit` (shared with the benchmark and the docs);
+the assertions and their bounds live here. Holes are kept shallow to keep the suite quick.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from peginhole.envs.insert import InsertEnv
+from peginhole.sim import audit
+
+PENETRATION_BOUND = 0.5  # [-] audit bound: wall penetration < this × clearance ...
+PENETRATION_ABS = 0.010  # [mm] ... and below 10 µm at every fit
+
+
+def make(**kw):
+    kw.setdefault("ft_noise", False)
+    kw.setdefault("hole_depth_mm", 10.0)
+    kw.setdefault("terminate_on_unsafe", False)
+    return InsertEnv(**kw)
+
+
+@pytest.fixture(scope="module")
+def free_env():
+    e = make()
+    yield e
+    e.close()
+
+
+@pytest.mark.parametrize("tilt", [(0.0, 0.0), (3.0, 0.0), (-2.0, 4.0)])
+def test_no_contact_tared_wrench_reads_zero(free_env, tilt):
+    free_env.reset(seed=0, options={"offset_mm": (0.0, 0.0), "tilt_deg": tilt})
+    free_env.sim.apply_increment(np.zeros(6), 8)
+    w = free_env.sim.wrench
+    assert np.all(np.abs(w[:3]) < 1e-3) and np.all(np.abs(w[3:]) < 1e-4)  # [N], [Nm]
+
+
+@pytest.mark.parametrize("clearance_mm", [1.0, 0.04, 0.02])
+def test_aligned_peg_pushed_straight_down_reaches_full_depth(clearance_mm):
+    env = make(clearance_mm=clearance_mm)
+    try:
+        r = audit.position_push(env, speed_mm_per_step=0.25, max_steps=80,
+                                options={"offset_mm": (0.0, 0.0), "tilt_deg": (0.0, 0.0)},
+                                stop_depth_mm=env.geometry.hole_depth * 1e3 - 0.3)
+        assert r.success, r  # within 0.3 mm of the floor (one step short of hitting it)
+        assert r.max_penetration_mm < PENETRATION_BOUND * clearance_mm
+    finally:
+        env.close()
+
+
+def test_chamfer_guides_an_offset_peg_into_a_0_02_mm_fit():
+    env = make(clearance_mm=0.02)
+    try:
+        r = audit.admittance_insert(env, max_steps=150, options={"offset_mm": (0.4, -0.3), "tilt_deg": (0.0, 0.0)})
+        assert r.success and r.max_penetration_mm < PENETRATION_BOUND * 0.02, r
+        assert r.max_force_n > 1.0  # it did touch the chamfer (else the test proves nothing)
+    finally:
+        env.close()
+
+
+def test_interference_fit_never_gets_past_the_chamfer():
+    env = make(clearance_mm=-0.05, allow_interference=True)
+    h = env.geometry.chamfer_height * 1e3
+    try:
+        r1 = audit.admittance_insert(env, force=60.0, max_steps=120,
+                                     options={"offset_mm": (0.0, 0.0), "tilt_deg": (0.0, 0.0)})
+        r2 = audit.position_push(env, speed_mm_per_step=0.05, max_steps=200, force_stop_n=300.0,
+                                 options={"offset_mm": (0.0, 0.0), "tilt_deg": (0.0, 0.0)})
+        for r in (r1, r2):
+            # the peg's edge may sink by the 0.1 mm edge rounding, never into the bore
+            assert r.depth_mm < h + 0.1, r
+        assert r2.max_force_n >= 80.0  # pushed well past the safe force
+    finally:
+        env.close()
+
+
+def test_clearance_audit_penetration_stays_well_below_the_clearance():
+    rows = audit.clearance_audit(clearances_mm=(3.0, 1.0, 0.2, 0.04, 0.02), offsets_mm=(0.0, 0.3),
+                                 tilts_deg=(0.0, 0.5), hole_depth_mm=8.0, max_steps=120)
+    assert len(rows) == 20
+    touched = [r for r in rows if r["max_force_n"] > 1.0]
+    assert len(touched) >= 6  # the tight fits were in contact, so the bound is tested
+    for r in rows:
+        assert r["inserted"], r
+        assert r["max_penetration_mm"] < PENETRATION_BOUND * r["clearance_mm"], r
+        assert r["max_penetration_mm"] < PENETRATION_ABS, r
+
+
+@pytest.fixture(scope="module")
+def pressed():
+    env = make()
+    try:
+        yield audit.press_setpoint(env, force=10.0, steps=150)
+    finally:
+        env.close()
+
+
+def test_impedance_press_settles_at_10_N_without_sustained_oscillation(pressed):
+    fz = pressed["fz"]
+    assert fz[-1] == pytest.approx(10.0, rel=0.05)
+    tail = fz[-50:]
+    assert np.all(np.abs(tail - 10.0) < 0.5) and np.ptp(tail) < 0.1
+
+
+def test_sensor_fz_equals_summed_contact_normal_force(pressed):
+    assert pressed["contacts"] >= 3
+    fz_contacts = pressed["contact_sum"][2]
+    assert fz_contacts > 5.0
+    assert pressed["true_wrench"][2] == pytest.approx(fz_contacts, rel=0.01, abs=0.02)
+
+
+def test_tilted_peg_jams_with_stiff_setting_and_inserts_with_compliant_one():
+    env = make(clearance_mm=0.1, hole_depth_mm=8.0)
+    opts = {"offset_mm": (0.0, 0.0), "tilt_deg": (3.0, 0.0)}
+    try:
+        stiff = audit.admittance_insert(env, K=(0, 0, 0, 1000.0, 1000.0, 1000.0), max_steps=200, options=opts)
+        compliant = audit.admittance_insert(env, K=0.0, max_steps=200, options=opts)
+    finally:
+        env.close()
+    assert not stiff.success and stiff.depth_mm < 5.0  # jammed in the hole's mouth
+    assert compliant.success, compliant
+
+
+def test_moments_carry_the_offset_direction():
+    env = make(clearance_mm=1.0)
+    try:
+        flat = audit.offset_information(env, offset_mm=2.5, n_dirs=8, steps=50)
+        chamfer = audit.offset_information(env, offset_mm=1.5, n_dirs=8, steps=50)
+    finally:
+        env.close()
+    # partial overlap: the plate holds the peg on the far side -> moment along the offset
+    assert flat["mean_cos"] > 0.5 and flat["sign_flips"] == 0, flat
+    # on the chamfer the cone pushes the peg back: consistent, with the opposite sign
+    assert chamfer["mean_cos"] < -0.5, chamfer
