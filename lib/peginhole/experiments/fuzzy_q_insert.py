@@ -1,0 +1,390 @@
+"""Notebook 02 (paper 000, inserting phase and entire process): its parameters and the thin
+composition functions its cells call.
+
+Mechanisms live elsewhere: the eq. (1) controller and its damping action space in
+:mod:`peginhole.envs.impedance` (over ``peginhole/Insert-v0``), fuzzy Q-learning (eqs. 2-7)
+in :mod:`peginhole.learn.fql`, the reward (eqs. 8-9, Table 2, Fig. 5) in
+:mod:`peginhole.learn.fuzzy_reward`. This module wires them into the paper's experiments:
+
+- :func:`rollout` -- one insertion episode with any damping policy ``policy(twist, wrench)``;
+- :func:`train_and_evaluate_seed` -- one learning seed: FQL training from the fixed start
+  (Fig. 10), then the greedy policy and the constant controller over the tilt sweep
+  (Figs. 11-12);
+- :func:`damping_sweep` -- constant damping scaled around the baseline: steps and peak force
+  (the damping-unit check);
+- :func:`convergence_episode`, :func:`early_late` -- the Fig. 10 claim tests.
+
+Units: SI at every function boundary (m, N, N m, s, rad); ``Config`` fields carry their unit in
+the name (``_mm``, ``_deg``, ``_n``) because papermill parameters are literals a reader types.
+Damping values in ``Config`` are in the paper's (unitless) numbers, converted once by
+:func:`peginhole.envs.impedance.paper_gains_to_si`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+import peginhole  # noqa: F401  (registers the envs)
+from peginhole.config import NotebookConfig, ParameterError, bounded
+from peginhole.envs.impedance import VariableImpedanceWrapper, paper_gains_to_si
+from peginhole.learn.fql import DIRECTIONS, DirectionalFQL, state_inputs
+from peginhole.learn.fuzzy_reward import FuzzyReward, fig5_inputs
+from peginhole.seeding import seed_everything
+
+# paper values used for annotations only (the ledger reads data/paper_claims.yaml)
+PAPER_CONSTANT_B = (500.0, 500.0, 500.0, 75.0, 75.0, 75.0)  # IV-B; 5 values printed, 6th = 75
+PAPER_ACTIONS_RX = (50.0, 75.0, 100.0)  # IV-B, the example direction r_x
+PAPER_CONVERGENCE = 160  # [episodes] Fig. 10
+PAPER_STEPS_REDUCTION = 0.18
+PAPER_REWARD_INCREASE = 0.21
+
+# FQL input ranges per direction, (V, F) in SI: chosen from the constant-damping rollouts of
+# this simulator (the paper's were "determined according to prior knowledge"); inputs outside
+# are clipped to the end sets.
+INPUT_RANGES = {
+    "x": [(-0.02, 0.02), (-20.0, 20.0)],  # [m/s], [N]
+    "y": [(-0.02, 0.02), (-20.0, 20.0)],
+    "z": [(-0.06, 0.02), (0.0, 40.0)],  # moving down is V_z < 0; the plate pushes up, F_z > 0
+    "rx": [(-0.2, 0.2), (-1.0, 1.0)],  # [rad/s], [N m]
+    "ry": [(-0.2, 0.2), (-1.0, 1.0)],
+    "rz": [(-0.2, 0.2), (-1.0, 1.0)],
+}
+INPUT_NAMES = {d: (f"V_{d}", ("F_" if d in "xyz" else "M_") + d[-1]) for d in DIRECTIONS}
+
+
+@dataclass
+class Config(NotebookConfig):
+    """Parameters of notebook 02 (mirrors its ``parameters`` cell)."""
+
+    seeds: int = bounded(5, 1, 50)
+    """independent learning seeds (0, 1, ..., seeds-1); every mean and CI is over these"""
+    episodes: int = bounded(100, 4, 2000)
+    """FQL training episodes per seed (paper: converged after ~160)"""
+    k_max: int = bounded(50, 5, 500)
+    """maximum assembly steps per episode (paper: 50)"""
+    hold_steps: int = bounded(4, 1, 50)
+    """control periods (8 ms each) that one assembly step holds its damping"""
+    goal_depth_mm: float = bounded(36.0, 1.0, 38.0)
+    """insertion depth counted as success [mm] (paper: 36 mm)"""
+    clearance_mm: float = bounded(1.0, 0.02, 5.0)
+    """diametral clearance [mm] (paper: 1 mm)"""
+    train_tilt_deg: float = bounded(4.0, 0.0, 10.0)
+    """fixed initial rotation about x in training [deg] (paper: "small"; authors' code: 4)"""
+    new_tilt_deg: float = bounded(8.0, 0.0, 10.0)
+    """the larger initial rotation of Fig. 12 [deg] (fixed as twice the training tilt)"""
+    tilt_sweep_deg: list[float] = bounded([2.0, 4.0, 6.0, 7.0, 8.0, 9.0, 10.0], 0.0, 10.0)
+    """initial rotations about x at which both controllers are tested [deg]"""
+    force_target_n: float = bounded(15.0, 1.0, 60.0)
+    """insertion force of the z impedance loop [N] (authors' code: 15 N)"""
+    force_limit_n: float = bounded(80.0, 5.0, 500.0)
+    """safety bound on any force component [N]; beyond it the episode ends as a failure"""
+    torque_limit_nm: float = bounded(5.0, 0.1, 50.0)
+    """safety bound on any moment component [N m]"""
+    constant_b: list[float] = bounded(list(PAPER_CONSTANT_B), 1.0, 1e5)
+    """the constant-impedance baseline B_d, paper numbers [x, y, z, rx, ry, rz]"""
+    action_scale: list[float] = bounded([2 / 3, 1.0, 4 / 3], 0.05, 20.0)
+    """each direction's damping action set = these factors x its baseline value (r_x: 50, 75, 100)"""
+    inertia: float = bounded(0.008, 1e-5, 10.0)
+    """M_d of eq. (1) in every direction, paper number (paper: 0.008)"""
+    lever_m: float = bounded(0.1, 0.01, 1.0)
+    """lever [m] that turns the paper's rotational gains into SI: B_rot = B * lever^2"""
+    learning_rate: float = bounded(0.3, 1e-3, 1.0)
+    """beta of eq. 6 (paper: 0.3)"""
+    discount: float = bounded(0.5, 0.0, 0.99)
+    """gamma of eq. 7 (paper: 0.5)"""
+    epsilon: float = bounded(0.1, 0.0, 1.0)
+    """exploration probability of each rule, standard meaning (paper: not stated)"""
+    force_max_n: float = bounded(30.0, 1.0, 500.0)
+    """force graded VB by the reward's Table 2 (b) [N]"""
+    moment_max_nm: float = bounded(3.0, 0.01, 50.0)
+    """moment graded VB by the reward's Table 2 (b) [N m]"""
+    sweep_scale: list[float] = bounded([0.5, 2 / 3, 1.0, 4 / 3, 2.0], 0.05, 20.0)
+    """factors on the constant baseline for the damping-unit sweep"""
+    window: int = bounded(10, 2, 200)
+    """episodes per early/late window and moving average of Fig. 10"""
+    band: float = bounded(0.1, 0.01, 1.0)
+    """convergence band: moving average within this fraction of its final value"""
+    entire_tasks: int = bounded(25, 1, 200)
+    """entire-process runs from random initial positions (paper: 25)"""
+    render_gif: bool = True
+    """write an animated GIF of one learned insertion"""
+
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 6, "tilt_sweep_deg": [4.0, 8.0],
+                                       "sweep_scale": [1.0], "window": 2, "entire_tasks": 2,
+                                       "k_max": 30}
+
+    def check(self) -> None:
+        if self.new_tilt_deg <= self.train_tilt_deg:
+            raise ParameterError(f"new_tilt_deg = {self.new_tilt_deg} must be larger than "
+                                 f"train_tilt_deg = {self.train_tilt_deg} (Fig. 12 tests a larger angle)")
+        if 2 * self.window > self.episodes:
+            raise ParameterError(f"window = {self.window} needs episodes >= {2 * self.window} "
+                                 "(an early and a late window)")
+        if len(self.constant_b) != 6:
+            raise ParameterError("constant_b needs six values [x, y, z, rx, ry, rz]")
+        if len(self.action_scale) < 2:
+            raise ParameterError("action_scale needs at least two factors (one action is no choice)")
+
+    # ---------------------------------------------------------------- derived
+    def settings(self) -> Settings:
+        return Settings(k_max=self.k_max, hold_steps=self.hold_steps, goal_depth=self.goal_depth_mm * 1e-3,
+                        clearance=self.clearance_mm * 1e-3, force_target=self.force_target_n,
+                        force_limit=self.force_limit_n, torque_limit=self.torque_limit_nm,
+                        constant_b=tuple(self.constant_b), action_scale=tuple(self.action_scale),
+                        inertia=self.inertia, lever=self.lever_m, learning_rate=self.learning_rate,
+                        discount=self.discount, epsilon=self.epsilon, force_max=self.force_max_n,
+                        moment_max=self.moment_max_nm)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything an insertion episode and a learner depend on (hashable: a cache key)."""
+
+    k_max: int = 50
+    hold_steps: int = 4
+    goal_depth: float = 0.036  # [m]
+    clearance: float = 1e-3  # [m]
+    force_target: float = 15.0  # [N]
+    force_limit: float = 80.0  # [N]
+    torque_limit: float = 5.0  # [N m]
+    constant_b: tuple = PAPER_CONSTANT_B  # paper numbers
+    action_scale: tuple = (2 / 3, 1.0, 4 / 3)
+    inertia: float = 0.008  # paper number
+    lever: float = 0.1  # [m]
+    learning_rate: float = 0.3
+    discount: float = 0.5
+    epsilon: float = 0.1
+    force_max: float = 30.0  # [N]
+    moment_max: float = 3.0  # [N m]
+
+    def constant_si(self) -> np.ndarray:
+        """The baseline damping in SI [N s/m x3, N m s/rad x3]."""
+        return paper_gains_to_si(self.constant_b, self.lever)
+
+    def action_sets(self) -> dict[str, np.ndarray]:
+        """Each direction's damping action set, SI (paper numbers x lever^2 for rotations)."""
+        b = self.constant_si()
+        return {d: b[i] * np.asarray(self.action_scale) for i, d in enumerate(DIRECTIONS)}
+
+    def action_sets_paper(self) -> dict[str, np.ndarray]:
+        """The same sets in the paper's numbers."""
+        return {d: self.constant_b[i] * np.asarray(self.action_scale) for i, d in enumerate(DIRECTIONS)}
+
+    def reward(self) -> FuzzyReward:
+        return FuzzyReward(goal_depth=self.goal_depth, k_max=self.k_max, force_max=self.force_max,
+                           moment_max=self.moment_max)
+
+
+# ---------------------------------------------------------------- the env and one episode
+def make_env(settings: Settings, *, render: bool = False) -> VariableImpedanceWrapper:
+    """``peginhole/Insert-v0`` (30 mm peg, 40 mm hole, aluminium friction, F/T noise on) under
+    the six-direction impedance controller of eq. (1) with the damping as the action."""
+    s = settings
+    inner = gym.make("peginhole/Insert-v0", clearance_mm=s.clearance * 1e3, goal_depth_mm=s.goal_depth * 1e3,
+                     max_steps=s.k_max * s.hold_steps + 1, force_limit_n=s.force_limit,
+                     torque_limit_nm=s.torque_limit, render_mode="rgb_array" if render else None)
+    b = s.constant_si()
+    lo = min(s.action_scale + (1.0,)) * b
+    hi = max(s.action_scale + (1.0,)) * b
+    return VariableImpedanceWrapper(inner, inertia=paper_gains_to_si(s.inertia, s.lever), damping_range=(lo, hi),
+                                    target_wrench=(0.0, 0.0, s.force_target, 0.0, 0.0, 0.0),
+                                    hold_steps=s.hold_steps, max_steps=s.k_max)
+
+
+def build_learner(settings: Settings, rng: np.random.Generator) -> DirectionalFQL:
+    """One FQL per direction (25 rules over its (V, F) pair, the direction's action set)."""
+    s = settings
+    sets = s.action_sets()
+    learners = {}
+    for d in DIRECTIONS:
+        one = DirectionalFQL.build({d: INPUT_RANGES[d]}, rng=rng, actions=sets[d],
+                                   input_names={d: INPUT_NAMES[d]}, learning_rate=s.learning_rate,
+                                   discount=s.discount, epsilon=s.epsilon)
+        learners[d] = one[d]
+    return DirectionalFQL(learners)
+
+
+@dataclass
+class Episode:
+    """What one insertion episode leaves behind (SI unless the name says otherwise)."""
+
+    steps: int
+    success: bool
+    unsafe: bool
+    reward: float  # summed over steps and averaged over the six directions' rewards
+    depth_mm: np.ndarray  # (steps + 1,) depth at each step boundary
+    damping: np.ndarray  # (steps, 6) SI damping applied
+    wrench: np.ndarray  # (periods, 6) wrench at the TCP every control period
+    peak_force: float  # [N] largest |F| at the TCP
+    peak_moment: float  # [N m] largest |M| at the TCP
+    frames: list | None = None
+
+
+def rollout(env: VariableImpedanceWrapper, policy: Callable[[np.ndarray], np.ndarray], reward: FuzzyReward, *,
+            seed: int, tilt_deg: float, learner: DirectionalFQL | None = None, render: bool = False) -> Episode:
+    """One insertion from the fixed start (peg over the hole, rotated ``tilt_deg`` about x).
+
+    ``policy(states)`` maps the (6, 2) FQL states to six SI dampings. With ``learner`` given,
+    each step is also a fuzzy Q-learning update (eqs. 5-7) with the reward ``r1 + r2`` of each
+    direction (eq. 8; r2 from Table 2 over the depth, the step's translation and that
+    direction's Fig. 5 force and moment, taken as the step's peak magnitudes).
+    """
+    _, info = env.reset(seed=seed, options={"tilt_deg": (tilt_deg, 0.0), "offset_mm": (0.0, 0.0)})
+    state = state_inputs(info["twist"], info["wrench_tcp"])
+    depths, dampings, wrenches, frames = [info["depth_mm"]], [], [info["wrench_tcp"][None]], []
+    total = 0.0
+    if render:
+        frames.append(env.render())
+    while True:
+        b = np.asarray(policy(state), dtype=float)
+        _, _, terminated, truncated, info = env.step(b.astype(np.float32))
+        k = info["steps"]
+        state = state_inputs(info["twist"], info["wrench_tcp"])
+        peak = np.abs(info["trace"]["wrench_tcp"]).max(axis=0)
+        force, moment = fig5_inputs(peak)
+        depth = max(info["depth_mm"], 0.0) * 1e-3
+        r = reward.reward(depth, info["step_mm"] * 1e-3, force, moment, k=k, success=info["success"])
+        if learner is not None:
+            learner.update(r, state, terminal=bool(terminated))
+        total += float(np.mean(r))
+        depths.append(info["depth_mm"])
+        dampings.append(info["damping"])
+        wrenches.append(info["trace"]["wrench_tcp"])
+        if render:
+            frames.append(env.render())
+        if terminated or truncated:
+            break
+    w = np.concatenate(wrenches)
+    return Episode(steps=k, success=bool(info["success"]), unsafe=bool(info["unsafe"]), reward=total,
+                   depth_mm=np.array(depths), damping=np.array(dampings), wrench=w,
+                   peak_force=float(np.linalg.norm(w[:, :3], axis=1).max()),
+                   peak_moment=float(np.linalg.norm(w[:, 3:], axis=1).max()), frames=frames or None)
+
+
+def constant_policy(settings: Settings, scale: float = 1.0) -> Callable[[np.ndarray], np.ndarray]:
+    b = settings.constant_si() * scale
+    return lambda state: b
+
+
+def _summary(ep: Episode, *, keep_trace: bool) -> dict[str, Any]:
+    out = {"steps": ep.steps, "success": ep.success, "unsafe": ep.unsafe, "reward": ep.reward,
+           "peak_force": ep.peak_force, "peak_moment": ep.peak_moment,
+           "mean_damping": ep.damping.mean(axis=0)}
+    if keep_trace:
+        out.update(depth_mm=ep.depth_mm, damping=ep.damping, wrench=ep.wrench)
+    return out
+
+
+# ---------------------------------------------------------------- one learning seed
+def train_and_evaluate_seed(seed: int, settings: Settings, episodes: int, train_tilt_deg: float,
+                            tilt_sweep_deg: Sequence[float]) -> dict[str, Any]:
+    """FQL training (Fig. 10) from the fixed start, then the greedy policy and the constant
+    controller from every tilt of the sweep (Figs. 11-12), all on one env seeded by ``seed``.
+
+    Returns plain arrays: per-episode ``train_steps``, ``train_reward``, ``train_success``;
+    the learned ``q`` tables; ``learned`` / ``constant`` dicts tilt -> episode summary (with
+    traces at the training tilt and the largest tilt).
+    """
+    rng = seed_everything(seed)
+    learner = build_learner(settings, np.random.default_rng([seed, 1]))
+    reward = settings.reward()
+    env = make_env(settings)
+    try:
+        steps, rewards, success = [], [], []
+        for e in range(episodes):
+            ep = rollout(env, learner.act, reward, seed=int(rng.integers(2**31)), tilt_deg=train_tilt_deg,
+                         learner=learner)
+            steps.append(ep.steps)
+            rewards.append(ep.reward)
+            success.append(ep.success)
+        eval_seed = int(rng.integers(2**31))  # same sensor noise for both controllers
+        tilts = sorted(set(float(t) for t in tilt_sweep_deg) | {float(train_tilt_deg)})
+        learned, constant = {}, {}
+        for t in tilts:
+            learned[t] = _summary(rollout(env, learner.greedy, reward, seed=eval_seed, tilt_deg=t), keep_trace=True)
+            constant[t] = _summary(rollout(env, constant_policy(settings), reward, seed=eval_seed, tilt_deg=t),
+                                   keep_trace=True)
+    finally:
+        env.close()
+    return {"train_steps": np.array(steps), "train_reward": np.array(rewards),
+            "train_success": np.array(success), "q": learner.q_tables(), "learned": learned,
+            "constant": constant}
+
+
+def damping_sweep(settings: Settings, scales: Sequence[float], tilt_deg: float, seed: int = 0) -> dict[str, Any]:
+    """The constant controller with the whole baseline damping scaled by each factor, from the
+    training start: steps, success and peak force / moment per factor (the unit check)."""
+    env = make_env(settings)
+    reward = settings.reward()
+    # a wider action box so that factors beyond the action set can be applied
+    env.action_space = gym.spaces.Box((min(scales) * settings.constant_si()).astype(np.float32),
+                                      (max(scales) * settings.constant_si()).astype(np.float32),
+                                      dtype=np.float32)
+    try:
+        out = {float(s): _summary(rollout(env, constant_policy(settings, s), reward, seed=seed, tilt_deg=tilt_deg),
+                                  keep_trace=False) for s in scales}
+    finally:
+        env.close()
+    return out
+
+
+def insertion_gif(settings: Settings, q: dict[str, np.ndarray], tilt_deg: float, path, *, seed: int = 0) -> int:
+    """Render one greedy insertion of a learned policy to an animated GIF (Pillow); returns frames."""
+    from PIL import Image
+
+    learner = build_learner(settings, np.random.default_rng(0))
+    for d in DIRECTIONS:
+        learner[d].q[:] = q[d]
+    env = make_env(settings, render=True)
+    try:
+        ep = rollout(env, learner.greedy, settings.reward(), seed=seed, tilt_deg=tilt_deg, render=True)
+    finally:
+        env.close()
+    images = [Image.fromarray(f) for f in ep.frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=80, loop=0, optimize=True)
+    return len(images)
+
+
+# ---------------------------------------------------------------- claim tests
+def moving_average(x: np.ndarray, window: int) -> np.ndarray:
+    k = np.ones(window) / window
+    return np.convolve(np.asarray(x, float), k, mode="valid")
+
+
+def convergence_episode(steps: np.ndarray, window: int, band: float) -> int:
+    """First episode after which the ``window``-episode moving average of the assembly steps
+    stays within ``band`` (a fraction) of its final value (the mean of the last window).
+    The episode counted is the last one of the first such window (1-based)."""
+    ma = moving_average(steps, window)
+    final = ma[-1]
+    outside = np.nonzero(np.abs(ma - final) > band * abs(final))[0]
+    first_in = 0 if outside.size == 0 else int(outside[-1]) + 1
+    return first_in + window
+
+
+def early_late(values: np.ndarray, window: int) -> tuple[float, float]:
+    """Means of the first and the last ``window`` episodes."""
+    v = np.asarray(values, float)
+    return float(v[:window].mean()), float(v[-window:].mean())
+
+
+def steps_reduction(steps: np.ndarray, window: int) -> float:
+    early, late = early_late(steps, window)
+    return (early - late) / early
+
+
+def reward_increase(rewards: np.ndarray, window: int) -> float:
+    early, late = early_late(rewards, window)
+    return (late - early) / abs(early)
+
+
+def failure_tilt(results: dict[float, dict[str, Any]]) -> float:
+    """The smallest tilt of the sweep at which the controller fails (inf if it never does)."""
+    failed = [t for t, r in sorted(results.items()) if not r["success"]]
+    return failed[0] if failed else math.inf
