@@ -56,6 +56,8 @@ class SimSpec:
     servo_bandwidth: float = 150.0  # [rad/s] joint servo natural frequency (about 24 Hz)
     servo_damping: float = 1.0  # [-] joint servo damping ratio
     tool_mass_extra: float = 0.0  # [kg] added at the holder, e.g. to mimic paper 000's 11.14 N tool
+    max_following_error: float = 0.002  # [m] commanded TCP kept this close to the measured one
+    max_following_rotation: float = 0.02  # [rad] same for orientation
 
     def __post_init__(self) -> None:
         if not 1e-4 <= self.physics_dt <= 5e-3:
@@ -466,6 +468,18 @@ class InsertionSim:
         delta = np.asarray(delta, float)
         pos = self.pos_cmd + delta[:3]
         rot = rotvec_to_matrix(delta[3:]) @ self.rot_cmd
+        # following-error supervision, as an industrial controller has: a command may not lead
+        # the measured pose by more than a bound, so a blocked peg cannot wind the servo up to
+        # its torque limits (about 250 N at the servo's 1.25e5 N/m) and fling the arm on release
+        p_meas, R_meas = self.tcp_pose()
+        e = pos - p_meas
+        n = float(np.linalg.norm(e))
+        if n > self.spec.max_following_error:
+            pos = p_meas + e * (self.spec.max_following_error / n)
+        er = matrix_to_rotvec(rot @ R_meas.T)
+        nr = float(np.linalg.norm(er))
+        if nr > self.spec.max_following_rotation:
+            rot = rotvec_to_matrix(er * (self.spec.max_following_rotation / nr)) @ R_meas
         q, err = self.solve_ik(pos, rot)
         if err < 1e-6:  # an unreachable pose keeps the last reachable command
             self.pos_cmd, self.rot_cmd = pos, rot
