@@ -64,7 +64,7 @@ class Config(NotebookConfig):
 
     seeds: int = bounded(5, 1, 50)
     """independent learning seeds (0, 1, ..., seeds-1); every mean and CI is over these"""
-    episodes: int = bounded(100, 4, 2000)
+    episodes: int = bounded(60, 4, 2000)
     """FQL training episodes per seed (paper: converged after ~160)"""
     k_max: int = bounded(50, 5, 500)
     """maximum assembly steps per episode (paper: 50)"""
@@ -78,7 +78,7 @@ class Config(NotebookConfig):
     """fixed initial rotation about x in training [deg] (paper: "small"; authors' code: 4)"""
     new_tilt_deg: float = bounded(8.0, 0.0, 10.0)
     """the larger initial rotation of Fig. 12 [deg] (fixed as twice the training tilt)"""
-    tilt_sweep_deg: list[float] = bounded([2.0, 4.0, 6.0, 7.0, 8.0, 9.0, 10.0], 0.0, 10.0)
+    tilt_sweep_deg: list[float] = bounded([2.0, 6.0, 8.0, 10.0], 0.0, 10.0)
     """initial rotations about x at which both controllers are tested [deg]"""
     force_target_n: float = bounded(15.0, 1.0, 60.0)
     """insertion force of the z impedance loop [N] (authors' code: 15 N)"""
@@ -88,8 +88,10 @@ class Config(NotebookConfig):
     """safety bound on any moment component [N m]"""
     constant_b: list[float] = bounded(list(PAPER_CONSTANT_B), 1.0, 1e5)
     """the constant-impedance baseline B_d, paper numbers [x, y, z, rx, ry, rz]"""
-    action_scale: list[float] = bounded([2 / 3, 1.0, 4 / 3], 0.05, 20.0)
-    """each direction's damping action set = these factors x its baseline value (r_x: 50, 75, 100)"""
+    action_scale_rot: list[float] = bounded([2 / 3, 1.0, 4 / 3], 0.05, 20.0)
+    """rx, ry, rz damping action set = these factors x the baseline 75: the paper's {50, 75, 100}"""
+    action_scale_trans: list[float] = bounded([0.8, 1.0, 4 / 3], 0.05, 20.0)
+    """x, y, z damping action set = these factors x the baseline 500 (lowest = contact-stability bound)"""
     inertia: float = bounded(0.008, 1e-5, 10.0)
     """M_d of eq. (1) in every direction, paper number (paper: 0.008)"""
     lever_m: float = bounded(0.1, 0.01, 1.0)
@@ -104,7 +106,7 @@ class Config(NotebookConfig):
     """force graded VB by the reward's Table 2 (b) [N]"""
     moment_max_nm: float = bounded(3.0, 0.01, 50.0)
     """moment graded VB by the reward's Table 2 (b) [N m]"""
-    sweep_scale: list[float] = bounded([0.5, 2 / 3, 1.0, 4 / 3, 2.0], 0.05, 20.0)
+    sweep_scale: list[float] = bounded([0.5, 2 / 3, 0.8, 1.0, 4 / 3, 2.0], 0.05, 20.0)
     """factors on the constant baseline for the damping-unit sweep"""
     window: int = bounded(10, 2, 200)
     """episodes per early/late window and moving average of Fig. 10"""
@@ -128,15 +130,17 @@ class Config(NotebookConfig):
                                  "(an early and a late window)")
         if len(self.constant_b) != 6:
             raise ParameterError("constant_b needs six values [x, y, z, rx, ry, rz]")
-        if len(self.action_scale) < 2:
-            raise ParameterError("action_scale needs at least two factors (one action is no choice)")
+        for name in ("action_scale_rot", "action_scale_trans"):
+            if len(getattr(self, name)) < 2:
+                raise ParameterError(f"{name} needs at least two factors (one action is no choice)")
 
     # ---------------------------------------------------------------- derived
     def settings(self) -> Settings:
         return Settings(k_max=self.k_max, hold_steps=self.hold_steps, goal_depth=self.goal_depth_mm * 1e-3,
                         clearance=self.clearance_mm * 1e-3, force_target=self.force_target_n,
                         force_limit=self.force_limit_n, torque_limit=self.torque_limit_nm,
-                        constant_b=tuple(self.constant_b), action_scale=tuple(self.action_scale),
+                        constant_b=tuple(self.constant_b),
+                        action_scale=(tuple(self.action_scale_trans), tuple(self.action_scale_rot)),
                         inertia=self.inertia, lever=self.lever_m, learning_rate=self.learning_rate,
                         discount=self.discount, epsilon=self.epsilon, force_max=self.force_max_n,
                         moment_max=self.moment_max_nm)
@@ -154,7 +158,7 @@ class Settings:
     force_limit: float = 80.0  # [N]
     torque_limit: float = 5.0  # [N m]
     constant_b: tuple = PAPER_CONSTANT_B  # paper numbers
-    action_scale: tuple = (2 / 3, 1.0, 4 / 3)
+    action_scale: tuple = ((0.8, 1.0, 4 / 3), (2 / 3, 1.0, 4 / 3))  # (translations, rotations)
     inertia: float = 0.008  # paper number
     lever: float = 0.1  # [m]
     learning_rate: float = 0.3
@@ -167,14 +171,18 @@ class Settings:
         """The baseline damping in SI [N s/m x3, N m s/rad x3]."""
         return paper_gains_to_si(self.constant_b, self.lever)
 
+    def scales(self, i: int) -> np.ndarray:
+        """The action-set factors of direction ``i`` (0-2 translations, 3-5 rotations)."""
+        return np.asarray(self.action_scale[0 if i < 3 else 1], dtype=float)
+
     def action_sets(self) -> dict[str, np.ndarray]:
         """Each direction's damping action set, SI (paper numbers x lever^2 for rotations)."""
         b = self.constant_si()
-        return {d: b[i] * np.asarray(self.action_scale) for i, d in enumerate(DIRECTIONS)}
+        return {d: b[i] * self.scales(i) for i, d in enumerate(DIRECTIONS)}
 
     def action_sets_paper(self) -> dict[str, np.ndarray]:
         """The same sets in the paper's numbers."""
-        return {d: self.constant_b[i] * np.asarray(self.action_scale) for i, d in enumerate(DIRECTIONS)}
+        return {d: self.constant_b[i] * self.scales(i) for i, d in enumerate(DIRECTIONS)}
 
     def reward(self) -> FuzzyReward:
         return FuzzyReward(goal_depth=self.goal_depth, k_max=self.k_max, force_max=self.force_max,
@@ -189,9 +197,9 @@ def make_env(settings: Settings, *, render: bool = False) -> VariableImpedanceWr
     inner = gym.make("peginhole/Insert-v0", clearance_mm=s.clearance * 1e3, goal_depth_mm=s.goal_depth * 1e3,
                      max_steps=s.k_max * s.hold_steps + 1, force_limit_n=s.force_limit,
                      torque_limit_nm=s.torque_limit, render_mode="rgb_array" if render else None)
-    b = s.constant_si()
-    lo = min(s.action_scale + (1.0,)) * b
-    hi = max(s.action_scale + (1.0,)) * b
+    sets = s.action_sets()
+    lo = np.minimum([sets[d].min() for d in DIRECTIONS], s.constant_si())
+    hi = np.maximum([sets[d].max() for d in DIRECTIONS], s.constant_si())
     return VariableImpedanceWrapper(inner, inertia=paper_gains_to_si(s.inertia, s.lever), damping_range=(lo, hi),
                                     target_wrench=(0.0, 0.0, s.force_target, 0.0, 0.0, 0.0),
                                     hold_steps=s.hold_steps, max_steps=s.k_max)
