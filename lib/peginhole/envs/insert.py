@@ -11,7 +11,7 @@ from gymnasium import spaces
 
 from peginhole.config import ParameterError, check_range
 from peginhole.sim import arm3d
-from peginhole.sim.arm3d import InsertionSim, SimSpec, matrix_to_rotvec, rotvec_to_matrix
+from peginhole.sim.arm3d import InsertionSim, SimSpec, _cross, matrix_to_rotvec, rotvec_to_matrix
 from peginhole.sim.ft_sensor import FTSensorSpec
 from peginhole.sim.geometry import PegHoleGeometry
 
@@ -110,7 +110,7 @@ class InsertEnv(gym.Env):
                  force_limit_n: float = 80.0, torque_limit_nm: float = 5.0, terminate_on_unsafe: bool = True,
                  friction: float = arm3d.FRICTION_AL_AL, allow_interference: bool = False,
                  render_mode: str | None = None, sensor: FTSensorSpec | None = None,
-                 sim_spec: SimSpec | None = None):
+                 sim_spec: SimSpec | None = None, hole_facets: int = 48):
         if render_mode not in (None, "rgb_array"):
             raise ParameterError(f"render_mode = {render_mode!r} is not allowed: choose None or 'rgb_array'")
         if not isinstance(max_steps, (int, np.integer)) or isinstance(max_steps, bool) or max_steps < 1:
@@ -133,7 +133,7 @@ class InsertEnv(gym.Env):
             pegs=pegs, peg_diameter=peg_diameter_mm * 1e-3, clearance=clearance_mm * 1e-3,
             chamfer_width=chamfer_mm * 1e-3, chamfer_angle_deg=chamfer_angle_deg,
             hole_depth=hole_depth_mm * 1e-3, peg_length=max(0.06, hole_depth_mm * 1e-3 + 0.02),
-            allow_interference=allow_interference)
+            allow_interference=allow_interference, n_facets=hole_facets)
         self.goal_depth = (hole_depth_mm - 2.0 if goal_depth_mm is None else goal_depth_mm) * 1e-3
         check_range("goal_depth_mm", self.goal_depth * 1e3, 0.1, hole_depth_mm)
         self.init_offset = init_offset_mm * 1e-3
@@ -245,7 +245,7 @@ class InsertEnv(gym.Env):
         k = int(np.argmax(tips[:, 2]))  # the shallower peg
         w = self.sim.wrench
         r = pos - self.sim.sensor_origin()  # sensor origin → TCP
-        w_tcp = np.concatenate([w[:3], w[3:] - np.cross(r, w[:3])])
+        w_tcp = np.concatenate([w[:3], w[3:] - _cross(r, w[:3])])
         return {
             "depth_mm": float((arm3d.PLATE_TOP_Z - tips[k, 2]) * 1e3),
             "wrench": self.sim.wrench.copy(),

@@ -77,6 +77,11 @@ class SimSpec:
 
 # ---------------------------------------------------------------------------- kinematics
 
+def _cross(a, b) -> np.ndarray:
+    """3-vector cross product (numpy's ``cross`` costs ~30x more on one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
     return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
@@ -155,7 +160,7 @@ class PandaKinematics:
     def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         p, R, axes, pts = self.forward(q)
         J = np.empty((6, N_ARM))
-        J[:3] = np.cross(axes, p - pts).T
+        J[:3] = np.cross(axes, p - pts).T  # one vectorised call for all joints
         J[3:] = axes.T
         return p, R, J
 
@@ -382,19 +387,20 @@ class InsertionSim:
     def _true_external_wrench(self) -> np.ndarray:
         """External wrench on the tool at the sensor origin, base frame [N, Nm], weight removed."""
         bc = self.bc
-        reaction = np.array(bc.getJointState(self.robot, self.SENSOR_JOINT)[2])
-        ls = bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=False)
-        R = np.array(bc.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
-        w = units.from_engine_wrench(reaction)
+        reaction = bc.getJointState(self.robot, self.SENSOR_JOINT)[2]
+        R = np.array(bc.getMatrixFromQuaternion(
+            bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=False)[5])).reshape(3, 3)
+        s = units.LENGTH_SCALE
         # pybullet reports, in the tool's inertial (COM) frame, the wrench the flange exerts on
         # the tool about the tool's COM (checked: a hanging tool reads its weight upward and no
-        # moment at any tilt); move the moment to the sensor origin
-        com = R @ np.array([0.0, 0.0, self.tool_com_z])
-        f_on_tool = R @ w[:3]
-        m_on_tool = R @ w[3:] + np.cross(com, f_on_tool)
-        weight = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])
-        f_ext = -f_on_tool - weight
-        m_ext = -m_on_tool - np.cross(com, weight)
+        # moment at any tilt). External wrench = -(flange wrench) - weight, moments taken about
+        # the sensor origin: m_ext = -(m_com + c x f_flange) - c x W = -m_com + c x f_ext.
+        f_flange = R @ np.array(reaction[:3]) / s
+        m_com = R @ np.array(reaction[3:]) / (s * s)
+        com = R[:, 2] * self.tool_com_z
+        f_ext = -f_flange
+        f_ext[2] += self.tool_mass * units.GRAVITY
+        m_ext = -m_com + _cross(com, f_ext)
         return np.concatenate([f_ext, m_ext])
 
     def contacts(self) -> list[tuple]:

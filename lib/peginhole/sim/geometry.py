@@ -59,7 +59,8 @@ class PegHoleGeometry:
     hole_depth: float = 0.040  # [m]
     peg_length: float = 0.060  # [m]
     peg_chamfer: float = 0.0005  # [m] 45° edge break at the peg tip
-    n_facets: int = 64  # boxes around the hole wall
+    n_facets: int = 48  # convex facets around the hole wall (fewer: faster; 32 let a 200 N push
+    # force an interference fit 0.13 mm into the wall, 48 and 64 did not)
     peg_facets: int = 128  # vertices around the peg hull
     allow_interference: bool = False
     peg_collision: str = "cylinder"  # "cylinder" (Bullet's implicit, exact radius) or "hull"
