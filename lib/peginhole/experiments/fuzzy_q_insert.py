@@ -117,9 +117,8 @@ class Config(NotebookConfig):
     render_gif: bool = True
     """write an animated GIF of one learned insertion"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 6, "tilt_sweep_deg": [4.0, 8.0],
-                                       "sweep_scale": [1.0], "window": 2, "entire_tasks": 2,
-                                       "k_max": 30}
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 4, "tilt_sweep_deg": [8.0],
+                                       "sweep_scale": [1.0], "window": 2, "entire_tasks": 2}
 
     def check(self) -> None:
         if self.new_tilt_deg <= self.train_tilt_deg:
@@ -396,3 +395,47 @@ def failure_tilt(results: dict[float, dict[str, Any]]) -> float:
     """The smallest tilt of the sweep at which the controller fails (inf if it never does)."""
     failed = [t for t, r in sorted(results.items()) if not r["success"]]
     return failed[0] if failed else math.inf
+
+
+# ---------------------------------------------------------------- reading the results
+def train_curves(results: Sequence[dict[str, Any]], key: str) -> np.ndarray:
+    """``train_steps`` / ``train_reward`` / ``train_success`` stacked over seeds (seeds x episodes)."""
+    return np.array([r[key] for r in results], dtype=float)
+
+
+def evaluation(results: Sequence[dict[str, Any]], controller: str, tilt: float, key: str) -> np.ndarray:
+    """One evaluation metric (``steps``, ``success``, ``peak_force`` ...) of ``controller``
+    (``"learned"`` or ``"constant"``) at ``tilt`` [deg], one value per seed."""
+    return np.array([r[controller][float(tilt)][key] for r in results], dtype=float)
+
+
+def tilt_metrics(results: Sequence[dict[str, Any]], controller: str) -> tuple[list[float], dict[str, np.ndarray]]:
+    """Tilts of the sweep and ``success`` / ``steps`` / ``peak_force`` / ``peak_moment`` as
+    seeds x tilts arrays."""
+    tilts = sorted(results[0][controller])
+    keys = ("success", "steps", "peak_force", "peak_moment")
+    return tilts, {k: np.array([[r[controller][t][k] for t in tilts] for r in results], dtype=float)
+                   for k in keys}
+
+
+def action_table(settings: Settings) -> str:
+    """Markdown table: per direction, the baseline and the action set in paper numbers and SI."""
+    paper, si, b = settings.action_sets_paper(), settings.action_sets(), settings.constant_si()
+    rows = ["| direction | baseline (paper) | action set (paper) | action set (SI) | unit |", "|---|---|---|---|---|"]
+    for i, d in enumerate(DIRECTIONS):
+        unit = "N s/m" if i < 3 else "N m s/rad"
+        rows.append(f"| {d} | {settings.constant_b[i]:g} | {', '.join(f'{v:.4g}' for v in paper[d])} | "
+                    f"{', '.join(f'{v:.4g}' for v in si[d])} (baseline {b[i]:.4g}) | {unit} |")
+    return "\n".join(rows)
+
+
+# ---------------------------------------------------------------- the entire process
+def entire_process_available() -> dict[str, Any]:
+    """Whether notebook 01's documented search function exists yet (section 7 runs only then)."""
+    from peginhole.experiments import search_mlp
+
+    ok = hasattr(search_mlp, "search_hole")
+    msg = ("notebook 01's search_hole is available" if ok else
+           "NOT RUN: notebook 01's search function (peginhole.experiments.search_mlp.search_hole) does "
+           "not exist yet, so the entire process is not run and nothing is recorded for p1.sec4c.*")
+    return {"available": ok, "message": msg}
