@@ -51,3 +51,12 @@ def test_conditions_in_one_batch_do_not_interact():
 def test_control_period_must_be_a_multiple_of_the_base_period():
     with pytest.raises(ParameterError, match="control_period"):
         L.Condition(control_period=0.025)
+
+
+def test_learning_lowers_the_cost_at_original_stiffness():
+    """A loose check that Algorithm 1 learns: over four independent 1x learners, the
+    unperturbed cost of the last 10 of 40 trials is below that of the first 10."""
+    settings = L.Settings()
+    r = L.train([L.Condition(1.0)] * 4, settings, 40, np.random.default_rng(0))
+    first, last = r.curves[:, :10].mean(), r.curves[:, -10:].mean()
+    assert last < 0.85 * first, (first, last)

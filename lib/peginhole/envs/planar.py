@@ -21,8 +21,9 @@ class PlanarCompliantEnv(gym.Env):
     Compliance a Key to Learn Contact Motion?") holds a 40 mm square peg above a 50 mm square
     hole, without gravity or friction, simulated with pymunk at 1 kHz
     (:class:`peginhole.sim.planar.PlanarArmSim`). The agent commands a Cartesian wrench at
-    the peg, mapped to actuator torques by ``tau = J(theta)^T a`` with the Jacobian at the
-    sensed joint angles, as the paper's policy does.
+    the end effector (the tip of link 3, which holds the peg), mapped to actuator torques by
+    ``tau = J(theta)^T a`` with the Jacobian at the sensed joint angles, as the paper's policy
+    does.
 
     ## Action Space
 
@@ -108,7 +109,8 @@ class PlanarCompliantEnv(gym.Env):
         a = np.clip(np.asarray(action, dtype=float).reshape(3), self.action_space.low,
                     self.action_space.high)
         theta_m, phi_m = self._obs
-        self.sim.set_torque(np.einsum("ij,i->j", planar.jacobian(theta_m[0]), a)[None])
+        jac = planar.jacobian(theta_m[0], peg_length=self.settings.force_offset)
+        self.sim.set_torque(np.einsum("ij,i->j", jac, a)[None])
         self.sim.step(self._substeps)
         self._steps += 1
         obs = self._observe()

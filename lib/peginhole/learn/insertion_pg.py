@@ -68,8 +68,14 @@ class Settings:
     """C1, weight of the squared position error [1/m^2]"""
     c2: float = 0.1
     """C2, weight of the spring-torque term [1/Nm]"""
+    tilt_scale: float = 0.0
+    """[m/rad] weight of the peg tilt in the pose error |x - x_D| (0: position only, the paper's
+    "position error"; 0.001 * 180 / pi would weigh 1 mm like 1 degree)"""
     gamma: float = 3.0
     """Gamma, threshold of |k1 phi1| + |k2 phi2| + |k3 phi3| above which force is penalised [Nm]"""
+    force_offset: float = 0.0
+    """[m] where along the peg w acts, from the link-3 tip (0: the manipulator's end effector,
+    which holds the peg; PEG_LENGTH: the peg bottom)"""
     peg_width: float = planar.PEG_WIDTH
     """[m]"""
     hole_width: float = planar.HOLE_WIDTH
@@ -87,12 +93,13 @@ class Settings:
 
 def stage_cost(pose: np.ndarray, spring_torque: np.ndarray, settings: Settings) -> np.ndarray:
     """Paper 002's cost g(x, u) (Section IV-B) per arm:
-    ``C1 |p - p_D|^2``, plus ``C2 sum_i |k_i phi_i|`` when that sum reaches ``Gamma``.
+    ``C1 |x - x_D|^2``, plus ``C2 sum_i |k_i phi_i|`` when that sum reaches ``Gamma``.
 
-    ``pose`` (n, 3) is the sensed peg pose (only its position enters), ``spring_torque``
-    (n, 3) the sensed ``k phi``.
+    ``x`` is the sensed peg pose ``(x, y, theta)`` (n, 3) and ``x_D`` the hole bottom; the
+    tilt enters as ``tilt_scale * theta`` (default 0: position only). ``spring_torque``
+    (n, 3) is the sensed ``k phi``.
     """
-    err = pose[:, :2] - settings.target
+    err = np.concatenate([pose[:, :2] - settings.target, settings.tilt_scale * pose[:, 2:3]], axis=1)
     force = np.abs(spring_torque).sum(axis=1)
     return settings.c1 * (err**2).sum(axis=1) + np.where(force >= settings.gamma,
                                                          settings.c2 * force, 0.0)
@@ -129,7 +136,8 @@ class Rollout:
 
 def rollout(sim: planar.PlanarArmSim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
             starts: np.ndarray, every: np.ndarray, sigma_z: np.ndarray, settings: Settings,
-            rng: np.random.Generator, *, record: bool = False) -> Rollout:
+            rng: np.random.Generator, *, record: bool = False,
+            track_visits: bool = False) -> Rollout:
     """Run every arm of ``sim`` for ``settings.duration`` under the tile policy.
 
     Args:
@@ -138,6 +146,8 @@ def rollout(sim: planar.PlanarArmSim, grid: InterpGrid, W: np.ndarray, which: np
         every: ``(n,)`` control period of each arm in units of :data:`BASE_PERIOD`.
         sigma_z: ``(n, 3)`` perturbation std per arm (zeros: unperturbed).
         rng: draws the perturbations Z (the sim owns the encoder-noise generator).
+        record: keep the true and sensed trajectories (for figures and animations).
+        track_visits: sum the interpolation weight each grid node receives.
     """
     n = sim.n
     sim.reset(starts)
@@ -146,7 +156,7 @@ def rollout(sim: planar.PlanarArmSim, grid: InterpGrid, W: np.ndarray, which: np
     perturbed = np.any(sigma_z > 0, axis=1)
     sig = np.where(sigma_z > 0, sigma_z, 1.0)
     e = np.zeros((n, grid.n_nodes, 3)) if perturbed.any() else None
-    visits = np.zeros((n, grid.n_nodes)) if record else None
+    visits = np.zeros((n, grid.n_nodes)) if (record or track_visits) else None
     cost = np.zeros(n)
     dt_c = every * BASE_PERIOD
     poses, sensed, force, thetas = ([] for _ in range(4)) if record else (None,) * 4
@@ -169,12 +179,13 @@ def rollout(sim: planar.PlanarArmSim, grid: InterpGrid, W: np.ndarray, which: np
             idx, wts = grid.locate(pose_m)
             w = np.einsum("mc,mck->mk", wts, W[which[:, None], idx])
             u = w + z
-            new_tau = np.einsum("nij,ni->nj", planar.jacobian(theta_m), u)
+            jac = planar.jacobian(theta_m, peg_length=settings.force_offset)
+            new_tau = np.einsum("nij,ni->nj", jac, u)
             tau = np.where(due[:, None], new_tau, tau)
             cost += np.where(due, stage_cost(pose_m, sim.k * phi_m, settings) * dt_c, 0.0)
             if e is not None:
                 accumulate_eligibility(e, z, sig, idx, wts, mask=due & perturbed)
-            if record:
+            if visits is not None:
                 np.add.at(visits, (np.arange(n)[:, None], idx), wts * due[:, None])
             sim.set_torque(tau)
         sim.step(sub)
@@ -220,7 +231,7 @@ def train(conditions: Sequence[Condition], settings: Settings, n_trials: int,
     visits = np.zeros((C, grid.n_nodes))
     for t in range(n_trials):
         starts = np.repeat(sample_starts(rng, C, settings), 2, axis=0)
-        r = rollout(sim, grid, W, which, starts, every, sigma_z, settings, rng, record=True)
+        r = rollout(sim, grid, W, which, starts, every, sigma_z, settings, rng, track_visits=True)
         e_nom, e_pert = r.cost[0::2], r.cost[1::2]
         W = perturbation_update(W, r.eligibility[1::2], e_pert, e_nom, settings.eta)
         W = np.clip(W, -np.asarray(settings.w_max), np.asarray(settings.w_max))

@@ -123,7 +123,7 @@ def render_arm(theta: np.ndarray, *, peg_width: float = planar.PEG_WIDTH,
     the hole, drawn around the hole (the shoulder is off-frame to the upper left)."""
     W, H = size
     scale = W / 0.36  # [px/m]
-    cx, cy = planar.HOLE_MOUTH[0] - 0.10, planar.HOLE_MOUTH[1] + 0.10  # view centre [m]
+    cx, cy = planar.HOLE_MOUTH[0] - 0.08, planar.HOLE_MOUTH[1] + 0.06  # view centre [m]
 
     def px(p):
         return (W / 2 + (p[0] - cx) * scale, H / 2 - (p[1] - cy) * scale)
