@@ -84,7 +84,8 @@ class VariableImpedanceWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     ## Starting State
     That of the inner env (``reset`` options ``offset_mm`` / ``tilt_deg`` pass through); the
-    controller's velocity is zeroed.
+    controller's velocity is zeroed. :meth:`continue_episode` starts an episode from the inner
+    env's current state instead (after another phase, e.g. a search, on the same env).
 
     ## Episode End
     Terminates when the inner env terminates in any control period (success, or an unsafe
@@ -151,6 +152,25 @@ class VariableImpedanceWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self._pose_prev = self.env.unwrapped.sim.tcp_pose()
         self._depth0 = info["depth_mm"]
         self._twist = np.zeros(6)
+        info = self._extend(info, step_mm=0.0, peak=(0.0, 0.0), unsafe=False,
+                            trace={"wrench_tcp": info["wrench_tcp"][None].copy(),
+                                   "depth_mm": np.array([info["depth_mm"]])})
+        return self._obs(obs), info
+
+    def continue_episode(self):
+        """Start an episode of this wrapper from the inner env's *current* state, without a
+        reset (e.g. after a search phase run by another controller on the same env).
+
+        Holds the current pose for one control period to read a fresh wrench, zeroes the
+        controller's velocity and the step count, and returns ``(obs, info)`` like :meth:`reset`.
+        """
+        inner = self.env.unwrapped
+        self._pose_prev = inner.sim.tcp_pose()
+        obs, _, _, _, info = inner.step_pose(np.zeros(6))
+        self._update_twist()
+        self.controller.reset()
+        self._k = 0
+        self._depth0 = info["depth_mm"]
         info = self._extend(info, step_mm=0.0, peak=(0.0, 0.0), unsafe=False,
                             trace={"wrench_tcp": info["wrench_tcp"][None].copy(),
                                    "depth_mm": np.array([info["depth_mm"]])})

@@ -113,12 +113,21 @@ class Config(NotebookConfig):
     band: float = bounded(0.1, 0.01, 1.0)
     """convergence band: moving average within this fraction of its final value"""
     entire_tasks: int = bounded(25, 1, 200)
-    """entire-process runs from random initial positions (paper: 25)"""
+    """entire-process runs from random initial positions (paper: 25), dealt out over the seeds"""
+    entire_range_mm: float = bounded(10.0, 0.0, 12.0)
+    """initial xy error of the entire process, uniform in +-this per axis [mm] (the search data range)"""
+    approach_height_mm: float = bounded(10.0, 1.0, 30.0)
+    """start height of the approach above the plate [mm]"""
+    search_grid_mm: float = bounded(1.0, 0.2, 5.0)
+    """grid spacing of the search classifier's data collection [mm] (paper: 0.2; notebook 01)"""
+    max_search_steps: int = bounded(150, 5, 5000)
+    """cap on 0.5 mm search moves per task"""
     render_gif: bool = True
     """write an animated GIF of one learned insertion"""
 
     QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 4, "tilt_sweep_deg": [8.0],
-                                       "sweep_scale": [1.0], "window": 2, "entire_tasks": 2}
+                                       "sweep_scale": [1.0], "window": 2, "entire_tasks": 2,
+                                       "search_grid_mm": 2.0, "max_search_steps": 60}
 
     def check(self) -> None:
         if self.new_tilt_deg <= self.train_tilt_deg:
@@ -127,6 +136,10 @@ class Config(NotebookConfig):
         if 2 * self.window > self.episodes:
             raise ParameterError(f"window = {self.window} needs episodes >= {2 * self.window} "
                                  "(an early and a late window)")
+        k = self.entire_range_mm / self.search_grid_mm
+        if abs(k - round(k)) > 1e-6:
+            raise ParameterError(f"search_grid_mm = {self.search_grid_mm!r} must divide "
+                                 f"entire_range_mm = {self.entire_range_mm!r} into whole steps")
         if len(self.constant_b) != 6:
             raise ParameterError("constant_b needs six values [x, y, z, rx, ry, rz]")
         for name in ("action_scale_rot", "action_scale_trans"):
@@ -234,15 +247,20 @@ class Episode:
 
 
 def rollout(env: VariableImpedanceWrapper, policy: Callable[[np.ndarray], np.ndarray], reward: FuzzyReward, *,
-            seed: int, tilt_deg: float, learner: DirectionalFQL | None = None, render: bool = False) -> Episode:
-    """One insertion from the fixed start (peg over the hole, rotated ``tilt_deg`` about x).
+            seed: int | None, tilt_deg: float = 0.0, learner: DirectionalFQL | None = None,
+            render: bool = False, resume: bool = False) -> Episode:
+    """One insertion from the fixed start (peg over the hole, rotated ``tilt_deg`` about x),
+    or, with ``resume``, from wherever the env is now (after a search; no reset).
 
     ``policy(states)`` maps the (6, 2) FQL states to six SI dampings. With ``learner`` given,
     each step is also a fuzzy Q-learning update (eqs. 5-7) with the reward ``r1 + r2`` of each
     direction (eq. 8; r2 from Table 2 over the depth, the step's translation and that
     direction's Fig. 5 force and moment, taken as the step's peak magnitudes).
     """
-    _, info = env.reset(seed=seed, options={"tilt_deg": (tilt_deg, 0.0), "offset_mm": (0.0, 0.0)})
+    if resume:
+        _, info = env.continue_episode()
+    else:
+        _, info = env.reset(seed=seed, options={"tilt_deg": (tilt_deg, 0.0), "offset_mm": (0.0, 0.0)})
     state = state_inputs(info["twist"], info["wrench_tcp"])
     depths, dampings, wrenches, frames = [info["depth_mm"]], [], [info["wrench_tcp"][None]], []
     total = 0.0
@@ -342,9 +360,7 @@ def damping_sweep(settings: Settings, scales: Sequence[float], tilt_deg: float, 
 
 
 def insertion_gif(settings: Settings, q: dict[str, np.ndarray], tilt_deg: float, path, *, seed: int = 0) -> int:
-    """Render one greedy insertion of a learned policy to an animated GIF (Pillow); returns frames."""
-    from PIL import Image
-
+    """Render one greedy insertion of a learned policy to an animated GIF; returns frames."""
     learner = build_learner(settings, np.random.default_rng(0))
     for d in DIRECTIONS:
         learner[d].q[:] = q[d]
@@ -353,9 +369,7 @@ def insertion_gif(settings: Settings, q: dict[str, np.ndarray], tilt_deg: float,
         ep = rollout(env, learner.greedy, settings.reward(), seed=seed, tilt_deg=tilt_deg, render=True)
     finally:
         env.close()
-    images = [Image.fromarray(f) for f in ep.frames]
-    images[0].save(path, save_all=True, append_images=images[1:], duration=80, loop=0, optimize=True)
-    return len(images)
+    return write_gif(ep.frames, path)
 
 
 # ---------------------------------------------------------------- claim tests
@@ -430,6 +444,11 @@ def action_table(settings: Settings) -> str:
 
 
 # ---------------------------------------------------------------- the entire process
+def tasks_per_seed(n_tasks: int, n_seeds: int) -> int:
+    """Entire-process tasks each learning seed runs (``n_tasks`` dealt out, rounded up)."""
+    return -(-int(n_tasks) // int(n_seeds))
+
+
 def entire_process_available() -> dict[str, Any]:
     """Whether notebook 01's documented search function exists yet (section 7 runs only then)."""
     from peginhole.experiments import search_mlp
@@ -439,3 +458,109 @@ def entire_process_available() -> dict[str, Any]:
            "NOT RUN: notebook 01's search function (peginhole.experiments.search_mlp.search_hole) does "
            "not exist yet, so the entire process is not run and nothing is recorded for p1.sec4c.*")
     return {"available": ok, "message": msg}
+
+
+def search_model(seed: int, half_range: float, spacing: float, clearance: float, n_jobs: int = 1):
+    """Notebook 01's classifier for the entire process: its data collection (Section III-A-2)
+    on a ``spacing`` [m] grid over +-``half_range`` [m], then the paper's MLP fit."""
+    from peginhole.experiments import search_mlp as sm
+    from peginhole.learn import direction_mlp as dm
+
+    out = sm.collect_dataset(seed, half_range, spacing, sm.PressSettings(), {"clearance_mm": clearance * 1e3},
+                             n_jobs=n_jobs, progress=False)
+    model = dm.train_direction_mlp(out["dataset"], seed=seed)
+    return {"model": model, "metrics": dm.evaluate(model, out["dataset"]).macro, "n_samples": len(out["dataset"])}
+
+
+def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray], model, n_tasks: int,
+                        half_range: float, approach_height: float, max_search_steps: int,
+                        render_seeds: Sequence[int] = ()) -> dict[str, Any]:
+    """Section IV-C for one learning seed: ``n_tasks`` runs from random initial positions
+    (uniform in +-``half_range`` [m] per axis, ``approach_height`` [m] above the plate):
+
+    1. approach -- the z impedance loop (constant baseline) lowers the peg until it touches;
+    2. search -- notebook 01's :func:`peginhole.experiments.search_mlp.search_hole` (MLP +
+       hybrid force/position control, 0.5 mm moves) from that xy, until the peg drops 3 mm;
+    3. insertion -- the learned FQL policy of this seed continues on the same env (no reset)
+       until 36 mm or ``k_max`` steps.
+
+    A task succeeds if all three phases do and no step is unsafe. Returns per-task success and
+    phase outcomes, the mean wrench magnitudes of each phase (tasks x 3 x 6) and, if ``seed``
+    is in ``render_seeds``, the frames of its first task.
+    """
+    from peginhole.envs.insert import InsertEnv
+    from peginhole.experiments import search_mlp as sm
+
+    s = settings
+    render = seed in tuple(render_seeds)
+    rng = np.random.default_rng([seed, 4])
+    learner = build_learner(s, np.random.default_rng(0))
+    for d in DIRECTIONS:
+        learner[d].q[:] = q[d]
+    mode = "rgb_array" if render else None
+    common = dict(clearance_mm=s.clearance * 1e3, goal_depth_mm=s.goal_depth * 1e3, terminate_on_unsafe=False,
+                  max_steps=10**9, force_limit_n=s.force_limit, torque_limit_nm=s.torque_limit, render_mode=mode)
+    approach_env = InsertEnv(init_height_mm=approach_height * 1e3, **common)
+    task_env = InsertEnv(init_height_mm=sm.APPROACH_HEIGHT / sm.MM, **common)
+    wrap = dict(inertia=paper_gains_to_si(s.inertia, s.lever),
+                damping_range=(0.5 * s.constant_si(), 2.0 * s.constant_si()),
+                target_wrench=(0.0, 0.0, s.force_target, 0.0, 0.0, 0.0), max_steps=s.k_max)
+    approach = VariableImpedanceWrapper(approach_env, hold_steps=1, max_steps=10**6, **{k: v for k, v in wrap.items() if k != "max_steps"})
+    insert = VariableImpedanceWrapper(task_env, hold_steps=s.hold_steps, **wrap)
+    reward = s.reward()
+    out = {"success": [], "search_success": [], "search_steps": [], "insert_success": [], "insert_steps": [],
+           "unsafe": [], "offset_mm": [], "phase_mean": [], "frames": []}
+    try:
+        for i in range(n_tasks):
+            offset = rng.uniform(-half_range, half_range, 2)
+            task_seed = int(rng.integers(2**31))
+            frames = [] if (render and i == 0) else None
+            # 1. approach: constant impedance along z until the plate pushes back
+            _, info = approach.reset(seed=task_seed, options={"offset_mm": tuple(offset * 1e3), "tilt_deg": (0.0, 0.0)})
+            w_app = [info["wrench_tcp"]]
+            for _ in range(int(2 * approach_height / (s.force_target / s.constant_si()[2] * approach.dt)) + 50):
+                _, _, _, _, info = approach.step(s.constant_si().astype(np.float32))
+                w_app.append(info["wrench_tcp"])
+                if frames is not None and info["steps"] % 5 == 0:
+                    frames.append(approach.render())
+                if info["wrench_tcp"][2] > 0.5 * s.force_target:
+                    break
+            # 2. search (notebook 01)
+            res = sm.search_hole(task_env, model, offset, seed=task_seed, max_steps=max_search_steps,
+                                 render=frames is not None)
+            if frames is not None:
+                frames.extend(res.frames)
+            ok_search = bool(res.success)
+            w_search = np.asarray(res.wrenches, float)
+            # 3. insertion with the learned policy, continuing on the same env
+            if ok_search:
+                ep = rollout(insert, learner.greedy, reward, seed=None, resume=True, render=frames is not None)
+                if frames is not None:
+                    frames.extend(ep.frames or [])
+                ok_insert, unsafe, k, w_ins = ep.success, ep.unsafe, ep.steps, ep.wrench
+            else:
+                ok_insert, unsafe, k, w_ins = False, False, 0, np.full((1, 6), np.nan)
+            out["success"].append(ok_search and ok_insert and not unsafe)
+            out["search_success"].append(ok_search)
+            out["search_steps"].append(int(res.steps))
+            out["insert_success"].append(bool(ok_insert))
+            out["insert_steps"].append(int(k))
+            out["unsafe"].append(bool(unsafe))
+            out["offset_mm"].append(offset * 1e3)
+            out["phase_mean"].append(np.stack([np.mean(np.abs(w_app), axis=0), np.mean(np.abs(w_search), axis=0),
+                                               np.mean(np.abs(w_ins), axis=0)]))
+            if frames is not None:
+                out["frames"] = frames
+    finally:
+        approach.close()
+        insert.close()
+    return {k: (v if k == "frames" else np.array(v)) for k, v in out.items()}
+
+
+def write_gif(frames: Sequence[np.ndarray], path, duration_ms: int = 80) -> int:
+    """An animated GIF of ``frames`` (RGB arrays) with Pillow; returns the frame count."""
+    from PIL import Image
+
+    images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=duration_ms, loop=0, optimize=True)
+    return len(images)

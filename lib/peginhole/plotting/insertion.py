@@ -138,3 +138,16 @@ def phase_means(phases: Sequence[str], means: np.ndarray, *, title: str):
     fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def snapshots(frames: Sequence[np.ndarray], *, n: int = 6, title: str = ""):
+    """Fig. 13: ``n`` evenly spaced frames of a rendered run in one row."""
+    idx = np.linspace(0, len(frames) - 1, n).round().astype(int)
+    fig, axes = plt.subplots(1, n, figsize=(2.6 * n, 2.3))
+    for ax, i in zip(np.atleast_1d(axes), idx):
+        ax.imshow(frames[i])
+        ax.set_axis_off()
+        ax.set_title(f"frame {i}", fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
