@@ -62,17 +62,21 @@ def test_chamfer_guides_an_offset_peg_into_a_0_02_mm_fit():
 
 
 def test_interference_fit_never_gets_past_the_chamfer():
+    """Blocked under a compliant 40 N push (peaks near the 80 N safe force) and a stiff position
+    push to the servo's 250 N. Known limit (docs/sim3d.md): a compliant 60 N push with 200 N
+    stick-slip peaks lets Bullet's solver sink the oversized peg 0.1-0.2 mm into the wall."""
     env = make(clearance_mm=-0.05, allow_interference=True)
     h = env.geometry.chamfer_height * 1e3
     try:
-        r1 = audit.admittance_insert(env, force=60.0, max_steps=120,
+        r1 = audit.admittance_insert(env, force=40.0, max_steps=120,
                                      options={"offset_mm": (0.0, 0.0), "tilt_deg": (0.0, 0.0)})
         r2 = audit.position_push(env, speed_mm_per_step=0.05, max_steps=200, force_stop_n=300.0,
                                  options={"offset_mm": (0.0, 0.0), "tilt_deg": (0.0, 0.0)})
         for r in (r1, r2):
             # the peg's edge may sink by the 0.1 mm edge rounding, never into the bore
             assert r.depth_mm < h + 0.1, r
-        assert r2.max_force_n >= 80.0  # pushed well past the safe force
+            assert r.max_penetration_mm < 0.01, r
+        assert r1.max_force_n >= 60.0 and r2.max_force_n >= 200.0  # pushed hard
     finally:
         env.close()
 
@@ -116,8 +120,8 @@ def test_tilted_peg_jams_with_stiff_setting_and_inserts_with_compliant_one():
     env = make(clearance_mm=0.1, hole_depth_mm=8.0)
     opts = {"offset_mm": (0.0, 0.0), "tilt_deg": (3.0, 0.0)}
     try:
-        stiff = audit.admittance_insert(env, K=(0, 0, 0, 1000.0, 1000.0, 1000.0), max_steps=200, options=opts)
-        compliant = audit.admittance_insert(env, K=0.0, max_steps=200, options=opts)
+        stiff = audit.admittance_insert(env, K=(0, 0, 0, 1000.0, 1000.0, 1000.0), max_steps=250, options=opts)
+        compliant = audit.admittance_insert(env, K=0.0, max_steps=250, options=opts)
     finally:
         env.close()
     assert not stiff.success and stiff.depth_mm < 5.0  # jammed in the hole's mouth

@@ -190,28 +190,8 @@ class PandaKinematics:
 
 # ---------------------------------------------------------------------------- URDF assembly
 
-def _tool_inertial(g: geo.PegHoleGeometry, extra: float) -> tuple[float, float, np.ndarray]:
-    """Mass [kg], COM height [m] on the tool axis, principal inertia [kg m^2] of the tool."""
-    rho = geo.ALUMINIUM_DENSITY
-    parts = []  # (mass, z_com, Ixx, Iyy, Izz) about own COM
-    z0 = SENSOR_THICKNESS
-    parts.append((SENSOR_TOOL_MASS, 0.5 * z0, 1e-5, 1e-5, 1e-5))
-    if g.pegs == 1:
-        hr = 0.5 * g.peg_diameter + 0.01
-        m = rho * math.pi * hr ** 2 * HOLDER_THICKNESS
-        parts.append((m, z0 + 0.5 * HOLDER_THICKNESS, m * hr ** 2 / 4, m * hr ** 2 / 4, m * hr ** 2 / 2))
-    else:
-        lx, ly = geo.DUAL_PEG_SPACING + g.peg_diameter + 0.02, g.peg_diameter + 0.02
-        m = rho * lx * ly * HOLDER_THICKNESS
-        parts.append((m, z0 + 0.5 * HOLDER_THICKNESS, m * ly ** 2 / 12, m * lx ** 2 / 12, m * (lx ** 2 + ly ** 2) / 12))
-    if extra > 0:
-        parts.append((extra, z0 + 0.5 * HOLDER_THICKNESS, 1e-4, 1e-4, 1e-4))
-    r, L = g.peg_radius, g.peg_length
-    zp = z0 + HOLDER_THICKNESS + 0.5 * L
-    for ox, _ in g.peg_offsets:
-        m = rho * math.pi * r ** 2 * L
-        ixx = m * (3 * r ** 2 + L ** 2) / 12
-        parts.append((m, zp, ixx, ixx + m * ox ** 2, m * r ** 2 / 2 + m * ox ** 2))
+def _lump(parts) -> tuple[float, float, np.ndarray]:
+    """Mass, COM height and principal inertia of coaxial parts (mass, z, Ixx, Iyy, Izz)."""
     M = sum(p[0] for p in parts)
     zc = sum(p[0] * p[1] for p in parts) / M
     I = np.zeros(3)
@@ -220,10 +200,34 @@ def _tool_inertial(g: geo.PegHoleGeometry, extra: float) -> tuple[float, float, 
     return M, zc, I
 
 
-def robot_urdf(g: geo.PegHoleGeometry, peg_obj: Path, extra_mass: float) -> tuple[str, float, float, float]:
-    """URDF text of Panda links 0-8 (visuals only) + sensor joint + tool + TCP frame.
+def _tool_parts(g: geo.PegHoleGeometry, extra: float) -> tuple[list, tuple]:
+    """Parts of the tool body (sensor's tool side, holder, extra mass) and one peg."""
+    rho = geo.ALUMINIUM_DENSITY
+    z0 = SENSOR_THICKNESS
+    body = [(SENSOR_TOOL_MASS, 0.5 * z0, 1e-5, 1e-5, 1e-5)]
+    if g.pegs == 1:
+        hr = 0.5 * g.peg_diameter + 0.01
+        m = rho * math.pi * hr ** 2 * HOLDER_THICKNESS
+        body.append((m, z0 + 0.5 * HOLDER_THICKNESS, m * hr ** 2 / 4, m * hr ** 2 / 4, m * hr ** 2 / 2))
+    else:
+        lx, ly = geo.DUAL_PEG_SPACING + g.peg_diameter + 0.02, g.peg_diameter + 0.02
+        m = rho * lx * ly * HOLDER_THICKNESS
+        body.append((m, z0 + 0.5 * HOLDER_THICKNESS, m * ly ** 2 / 12, m * lx ** 2 / 12, m * (lx ** 2 + ly ** 2) / 12))
+    if extra > 0:
+        body.append((extra, z0 + 0.5 * HOLDER_THICKNESS, 1e-4, 1e-4, 1e-4))
+    r, L = g.peg_radius, g.peg_length
+    m = rho * math.pi * r ** 2 * L
+    ixx = m * (3 * r ** 2 + L ** 2) / 12
+    peg = (m, ixx, ixx, m * r ** 2 / 2)
+    return body, peg
 
-    Returns ``(urdf, tool_mass, tool_com_z, tcp_offset)`` (SI, along the flange z axis).
+
+def robot_urdf(g: geo.PegHoleGeometry, peg_obj: Path, extra_mass: float) -> tuple[str, dict]:
+    """URDF text of Panda links 0-8 (visuals only) + sensor joint + tool + TCP frame + peg links.
+
+    Each peg is its own link, fixed to the tool: a link with one convex shape collides with
+    the plate far faster than a link holding two (Bullet's compound-compound path).
+    Returns ``(urdf, mass_properties)`` (SI, heights along the flange z axis).
     """
     root = ET.parse(PANDA_URDF).getroot()
     mesh_dir = PANDA_URDF.parent
@@ -239,20 +243,38 @@ def robot_urdf(g: geo.PegHoleGeometry, peg_obj: Path, extra_mass: float) -> tupl
             link.remove(col)
         for mesh in link.iter("mesh"):
             mesh.set("filename", str(mesh_dir / mesh.get("filename").replace("package://", "")))
-    M, zc, I = _tool_inertial(g, extra_mass)
+    body, (m_peg, pix, piy, piz) = _tool_parts(g, extra_mass)
     z_peg = SENSOR_THICKNESS + HOLDER_THICKNESS
     tcp_offset = z_peg + g.peg_length
+    L = g.peg_length
+    # The tool link keeps the sensor's tool side; holder and extra mass are shared out to the
+    # peg links. A light peg link at the end of the chain let Bullet's solver sink an
+    # interference-fitted peg under 200 N; with the holder's mass on it, it held (docs/sim3d.md).
+    Mb, zb, Ib = _lump(body[:1])
+    share = _lump(body[1:])
+    m_share = share[0] / g.pegs
+    mp = m_peg + m_share
+    zc_local = (m_peg * 0.5 * L + m_share * (share[1] - z_peg)) / mp  # in the peg link frame
+    pix = pix + m_peg * (0.5 * L - zc_local) ** 2 + m_share * (share[1] - z_peg - zc_local) ** 2 + share[2][0] / g.pegs
+    piy = piy + m_peg * (0.5 * L - zc_local) ** 2 + m_share * (share[1] - z_peg - zc_local) ** 2 + share[2][1] / g.pegs
+    piz = piz + share[2][2] / g.pegs
     pegs = ""
-    for ox, oy in g.peg_offsets:
-        o = f'<origin xyz="{ox:.9g} {-oy:.9g} {z_peg:.9g}" rpy="0 0 0"/>'
+    for i, (ox, oy) in enumerate(g.peg_offsets):
         geom = f'<geometry><mesh filename="{peg_obj}"/></geometry>'
         if g.peg_collision == "cylinder":
-            oc = f'<origin xyz="{ox:.9g} {-oy:.9g} {z_peg + 0.5 * g.peg_length:.9g}" rpy="0 0 0"/>'
-            col = f'<geometry><cylinder radius="{g.peg_radius:.9g}" length="{g.peg_length:.9g}"/></geometry>'
-            pegs += f'<collision>{oc}{col}</collision>'
+            col = (f'<collision><origin xyz="0 0 {0.5 * L:.9g}" rpy="0 0 0"/><geometry>'
+                   f'<cylinder radius="{g.peg_radius:.9g}" length="{L:.9g}"/></geometry></collision>')
         else:
-            pegs += f'<collision>{o}{geom}</collision>'
-        pegs += f'<visual>{o}{geom}<material name="peg"/></visual>'
+            col = f'<collision><origin xyz="0 0 0" rpy="0 0 0"/>{geom}</collision>'
+        pegs += f"""
+  <joint name="peg{i}_joint" type="fixed">
+    <parent link="tool"/><child link="peg{i}"/><origin xyz="{ox:.9g} {-oy:.9g} {z_peg:.9g}" rpy="0 0 0"/>
+  </joint>
+  <link name="peg{i}">
+    <inertial><origin xyz="0 0 {zc_local:.9g}" rpy="0 0 0"/><mass value="{mp:.9g}"/>
+      <inertia ixx="{pix:.9g}" iyy="{piy:.9g}" izz="{piz:.9g}" ixy="0" ixz="0" iyz="0"/></inertial>
+    {col}<visual><origin xyz="0 0 0" rpy="0 0 0"/>{geom}<material name="peg"/></visual>
+  </link>"""
     if g.pegs == 1:
         holder = f'<cylinder radius="{0.5 * g.peg_diameter + 0.01:.9g}" length="{HOLDER_THICKNESS}"/>'
     else:
@@ -265,22 +287,25 @@ def robot_urdf(g: geo.PegHoleGeometry, peg_obj: Path, extra_mass: float) -> tupl
     <parent link="panda_link8"/><child link="tool"/><origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
   <link name="tool">
-    <inertial><origin xyz="0 0 {zc:.9g}" rpy="0 0 0"/><mass value="{M:.9g}"/>
-      <inertia ixx="{I[0]:.9g}" iyy="{I[1]:.9g}" izz="{I[2]:.9g}" ixy="0" ixz="0" iyz="0"/></inertial>
+    <inertial><origin xyz="0 0 {zb:.9g}" rpy="0 0 0"/><mass value="{Mb:.9g}"/>
+      <inertia ixx="{Ib[0]:.9g}" iyy="{Ib[1]:.9g}" izz="{Ib[2]:.9g}" ixy="0" ixz="0" iyz="0"/></inertial>
     <visual><origin xyz="0 0 {0.5 * SENSOR_THICKNESS}" rpy="0 0 0"/>
       <geometry><cylinder radius="0.0225" length="{SENSOR_THICKNESS}"/></geometry><material name="sensor"/></visual>
     <visual><origin xyz="0 0 {SENSOR_THICKNESS + 0.5 * HOLDER_THICKNESS}" rpy="0 0 0"/>
       <geometry>{holder}</geometry><material name="sensor"/></visual>
-    {pegs}
   </link>
   <joint name="tcp_joint" type="fixed">
     <parent link="tool"/><child link="tcp"/><origin xyz="0 0 {tcp_offset:.9g}" rpy="0 0 0"/>
   </joint>
   <link name="tcp"><inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  {pegs}
 """
     text = ET.tostring(root, encoding="unicode")
     text = text.replace("</robot>", tool + "</robot>")
-    return text, M, zc, tcp_offset
+    m_total = Mb + g.pegs * mp
+    z_total = (Mb * zb + g.pegs * mp * (z_peg + zc_local)) / m_total  # peg offsets are symmetric in x
+    return text, {"tool_body_mass": Mb, "tool_body_com_z": zb, "mass": m_total, "com_z": z_total,
+                  "tcp_offset": tcp_offset}
 
 
 # ---------------------------------------------------------------------------- the simulator
@@ -307,7 +332,9 @@ class InsertionSim:
         tmp = Path(self._tmp.name)
         peg_obj = tmp / "peg.obj"
         geo.write_peg_obj(geometry, peg_obj)
-        urdf, self.tool_mass, self.tool_com_z, self.tcp_offset = robot_urdf(geometry, peg_obj, spec.tool_mass_extra)
+        urdf, mp = robot_urdf(geometry, peg_obj, spec.tool_mass_extra)
+        self.tool_mass, self.tool_com_z = mp["mass"], mp["com_z"]  # everything below the sensor
+        self.tool_body_com_z, self.tcp_offset = mp["tool_body_com_z"], mp["tcp_offset"]
         (tmp / "robot.urdf").write_text(urdf)
         plate, self.plate_half_x, self.plate_half_y = geo.plate_urdf(geometry, tmp)
         (tmp / "plate.urdf").write_text(plate)
@@ -324,13 +351,16 @@ class InsertionSim:
         self.plate = bc.loadURDF(str(tmp / "plate.urdf"),
                                  list(units.to_engine_length([HOLE_XY[0], HOLE_XY[1], PLATE_TOP_Z])),
                                  useFixedBase=True, globalScaling=s)
-        assert bc.getNumJoints(self.robot) == 10, "unexpected robot chain"
+        names = {bc.getJointInfo(self.robot, j)[12].decode(): j for j in range(bc.getNumJoints(self.robot))}
+        assert names["tool"] == self.TOOL_LINK and names["tcp"] == self.TCP_LINK, "unexpected robot chain"
+        self.peg_links = [names[f"peg{i}"] for i in range(geometry.pegs)]
         # Bullet multiplies the two bodies' coefficients: the plate carries mu, the peg 1.
         bc.changeDynamics(self.plate, -1, lateralFriction=spec.friction, restitution=0.0)
         # no velocity drag on the tool: it would read as a force on the sensor
         for link in range(-1, bc.getNumJoints(self.robot)):
             bc.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0)
-        bc.changeDynamics(self.robot, self.TOOL_LINK, lateralFriction=1.0, restitution=0.0)
+        for link in self.peg_links:
+            bc.changeDynamics(self.robot, link, lateralFriction=1.0, restitution=0.0)
         bc.enableJointForceTorqueSensor(self.robot, self.SENSOR_JOINT, True)
         self.kin = PandaKinematics(self.tcp_offset)
         self.max_force = units.to_engine_torque(
@@ -370,7 +400,7 @@ class InsertionSim:
     def sensor_origin(self) -> np.ndarray:
         """Position [m] of the F/T sensor origin (the flange) in the base frame."""
         ls = self.bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=True)
-        return units.from_engine_length(ls[4]) - self.tool_com_z * np.array(
+        return units.from_engine_length(ls[4]) - self.tool_body_com_z * np.array(
             self.bc.getMatrixFromQuaternion(ls[5])).reshape(3, 3)[:, 2]
 
     def hole_centres(self) -> np.ndarray:
@@ -391,16 +421,17 @@ class InsertionSim:
         R = np.array(bc.getMatrixFromQuaternion(
             bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=False)[5])).reshape(3, 3)
         s = units.LENGTH_SCALE
-        # pybullet reports, in the tool's inertial (COM) frame, the wrench the flange exerts on
-        # the tool about the tool's COM (checked: a hanging tool reads its weight upward and no
-        # moment at any tilt). External wrench = -(flange wrench) - weight, moments taken about
-        # the sensor origin: m_ext = -(m_com + c x f_flange) - c x W = -m_com + c x f_ext.
+        # pybullet reports, in the tool link's inertial (COM) frame, the wrench the flange exerts
+        # on the tool link about that link's COM c_t (checked: a hanging tool reads its weight
+        # upward and no moment at any tilt). With the pegs' links below it, total weight W at
+        # the total COM c: f_ext = -f_fl - W and, about the sensor origin,
+        # m_ext = -m_fl - c_t x f_fl - c x W.
         f_flange = R @ np.array(reaction[:3]) / s
         m_com = R @ np.array(reaction[3:]) / (s * s)
-        com = R[:, 2] * self.tool_com_z
-        f_ext = -f_flange
-        f_ext[2] += self.tool_mass * units.GRAVITY
-        m_ext = -m_com + _cross(com, f_ext)
+        z = R[:, 2]
+        W = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])
+        f_ext = -f_flange - W
+        m_ext = -m_com - _cross(z * self.tool_body_com_z, f_flange) - _cross(z * self.tool_com_z, W)
         return np.concatenate([f_ext, m_ext])
 
     def contacts(self) -> list[tuple]:
