@@ -547,6 +547,8 @@ claims:
       "the algorithm rapidly converged after 160 episodes". Threshold 1.5 x 160 (see header).
       Convergence episode: the first episode after which a moving average of assembly steps
       stays within a band of its final value; the notebook states the window and band.
+      The notebook trains 60 episodes per seed (budget), so a value of 60 means "not
+      converged within the budget" rather than convergence at 60.
   - id: p1.fig10.steps_reduction
     notebook: "02"
     source: "Fig. 10 / Section IV-B"
@@ -641,7 +643,10 @@ claims:
     note: >-
       "the task was executed 25 times with random initial positions ... a 100% success
       rate". The range of the random initial positions is not stated; the notebook uses
-      the search data range (+-10 mm) and the training angle error and says so.
+      the search data range (+-10 mm per axis) and says so. Notebook 01's search starts the
+      peg upright, so the entire process has no initial angle error (corrected: an earlier
+      version of this note said the training angle error is used). The 25 tasks are dealt
+      out over the learning seeds; one value per seed (its success fraction).
 
   # ======================================================================================
   # p2: Hou et al., FLDVTSP-RL (paper 001) -> notebook 03
