@@ -159,3 +159,21 @@ def test_errors_are_one_line_parameter_errors(env):
             VariableImpedanceWrapper(inner, target_wrench=(0, 0, 15))
     finally:
         inner.close()
+
+
+def test_continue_episode_keeps_the_simulator_state():
+    """After another phase on the same env, an episode starts where the peg is (no reset)."""
+    e = _make(inner={"init_height_mm": 1.0}, max_steps=5, hold_steps=2)
+    try:
+        e.reset(seed=0, options={"offset_mm": (0.0, 0.0), "tilt_deg": (0.0, 0.0)})
+        for _ in range(5):
+            _, _, _, _, info = e.step(paper_gains_to_si(BASE).astype(np.float32))
+        depth = info["depth_mm"]
+        assert depth > 1.0  # the peg went into the hole
+        _, info2 = e.continue_episode()
+        assert info2["steps"] == 0 and info2["depth_start_mm"] == pytest.approx(depth, abs=0.2)
+        np.testing.assert_array_equal(e.controller.v, 0.0)
+        _, _, term, trunc, info3 = e.step(paper_gains_to_si(BASE).astype(np.float32))
+        assert info3["steps"] == 1 and not trunc and info3["depth_mm"] > depth
+    finally:
+        e.close()
