@@ -139,3 +139,18 @@ def test_moments_carry_the_offset_direction():
     assert flat["mean_cos"] > 0.5 and flat["sign_flips"] == 0, flat
     # on the chamfer the cone pushes the peg back: consistent, with the opposite sign
     assert chamfer["mean_cos"] < -0.5, chamfer
+
+
+def test_arm_is_a_stiff_linear_spring_in_z():
+    """The servo's documented stiffness (docs/sim3d.md): linear, about 1.25e5 N/m."""
+    env = make()
+    try:
+        s = audit.servo_stiffness_z(env)
+    finally:
+        env.close()
+    f = np.array(s["forces_n"])
+    assert np.all(np.diff(f) > 0)
+    assert 0.8e5 < s["stiffness_n_per_m"] < 2.0e5
+    # linear: force per depth is the same at every depth within 5 %
+    k_each = f / (np.array(s["depths_um"]) * 1e-6)
+    assert np.ptp(k_each) / np.mean(k_each) < 0.05

@@ -18,7 +18,7 @@ from peginhole.sim.geometry import PegHoleGeometry
 R_DOWN = np.diag([1.0, -1.0, -1.0])  # tool axis pointing down, tool x along base x
 POS_SCALE = 0.05  # [m] observation scale of the TCP position
 ROT_SCALE = 0.1  # [rad] observation scale of the tool orientation error
-WORKSPACE_XY = 0.02  # [m] commanded TCP kept within this distance of the hole axis (per axis)
+WORKSPACE_XY = 0.035  # [m] commanded TCP kept within this distance of the hole axis (per axis)
 WORKSPACE_UP = 0.05  # [m] commanded TCP kept at most this high above the plate top
 WORKSPACE_TILT = math.radians(15.0)  # [rad] commanded tilt kept below this
 
@@ -45,7 +45,7 @@ class InsertEnv(gym.Env):
     centre of the peg, or the midpoint of the two tips) in the robot base frame, scaled by
     the limits: ``[dx, dy, dz] * max_translation_mm`` [mm] and a rotation vector
     ``[rx, ry, rz] * max_rotation_deg`` [deg] about the TCP. Inputs beyond ±1 are clipped.
-    The commanded pose is kept inside a workspace box (±20 mm laterally around the hole
+    The commanded pose is kept inside a workspace box (±35 mm laterally around the hole
     axis, at most 50 mm above the plate, tilt ≤ 15°). The increment is executed by the arm's
     position loop over the ``control_dt / 0.001`` physics substeps of one control step (joint
     targets interpolated linearly). :meth:`step_pose` takes the same increment in SI (m, rad).
@@ -115,7 +115,7 @@ class InsertEnv(gym.Env):
             raise ParameterError(f"render_mode = {render_mode!r} is not allowed: choose None or 'rgb_array'")
         if not isinstance(max_steps, (int, np.integer)) or isinstance(max_steps, bool) or max_steps < 1:
             raise ParameterError(f"max_steps = {max_steps!r} must be an integer >= 1")
-        check_range("init_offset_mm", init_offset_mm, 0.0, 20.0)
+        check_range("init_offset_mm", init_offset_mm, 0.0, WORKSPACE_XY * 1e3)
         check_range("init_tilt_deg", init_tilt_deg, 0.0, 10.0)
         check_range("init_height_mm", init_height_mm, 0.0, 30.0)
         check_range("max_translation_mm", max_translation_mm, 1e-4, 5.0)
@@ -170,6 +170,8 @@ class InsertEnv(gym.Env):
             tilt = self.np_random.uniform(-self.init_tilt, self.init_tilt, 2) if self.init_tilt else np.zeros(2)
         if off.shape != (2,) or tilt.shape != (2,):
             raise ParameterError("options offset_mm and tilt_deg must be pairs (x, y)")
+        if np.any(np.abs(off) > WORKSPACE_XY) or np.any(np.abs(tilt) > math.radians(10.0)):
+            raise ParameterError(f"reset options out of range: |offset_mm| <= {WORKSPACE_XY * 1e3:g}, |tilt_deg| <= 10")
         rot = rotvec_to_matrix([tilt[0], tilt[1], 0.0]) @ R_DOWN
         # lift so that the lowest point of a tilted tool stays clear of the plate
         reach = self.geometry.peg_radius + float(np.max(np.abs(self.geometry.peg_offsets[:, 0])))

@@ -154,3 +154,21 @@ def offset_information(env, *, offset_mm: float = 2.0, n_dirs: int = 12, force: 
         errs.append(math.degrees(math.acos(max(-1.0, min(1.0, c)))))
     return {"angle_error_deg": np.array(errs), "cos": np.array(coss), "mean_cos": float(np.mean(coss)),
             "sign_flips": int(np.sum(np.array(coss) < 0))}
+
+
+def servo_stiffness_z(env, depths_um=(50.0, 100.0, 150.0), steps: int = 60) -> dict:
+    """Vertical stiffness [N/m] of the position-controlled arm: command the TCP below the flat
+    plate top by each depth (away from the hole) and read the settled contact force."""
+    forces = []
+    for d in depths_um:
+        env.reset(seed=0, options={"offset_mm": (25.0, 0.0), "tilt_deg": (0.0, 0.0)})
+        # go to touching (the start is init_height above the plate), then below by d
+        drop = env.init_height + d * 1e-6
+        n = int(math.ceil(drop / (0.5 * env.max_translation)))
+        for _ in range(n):
+            env.step_pose([0.0, 0.0, -drop / n, 0.0, 0.0, 0.0])
+        for _ in range(steps):
+            _, _, _, _, info = env.step_pose(np.zeros(6))
+        forces.append(float(info["true_wrench"][2]))
+    slope = np.polyfit(np.array(depths_um) * 1e-6, forces, 1)[0]
+    return {"depths_um": list(depths_um), "forces_n": forces, "stiffness_n_per_m": float(slope)}
