@@ -239,6 +239,44 @@ def plot_strategy_comparison(axes, per_strategy: Mapping[str, Sequence[Sequence]
     return axes
 
 
-__all__ = ["LABEL_COLOURS", "QUADRANT_TITLES", "plot_confusion", "plot_direction_field",
+def plot_force_settling(fz, moves, *, target: float, band: float, dt: float, settled=None,
+                        force_limit: float | None = None, title: str = "normal force under the hybrid controller"):
+    """The z force of every control period of one search, with the settled band and the moves.
+
+    Left: ``fz`` [N] against time (control period ``dt`` [s]); the shaded band is
+    ``target ± band``; ticks mark the periods at which a search move executed. Right (when
+    ``settled`` is given): histogram of the settled force after every move of all searches.
+    """
+    fz = np.asarray(fz, dtype=float)
+    if fz.ndim != 1 or fz.size == 0:
+        raise ParameterError(f"fz must be a non-empty 1-D array of forces [N], got shape {fz.shape}")
+    ncols = 2 if settled is not None else 1
+    fig, axes = plt.subplots(1, ncols, figsize=(11 if ncols == 2 else 7.5, 3.6), constrained_layout=True,
+                             gridspec_kw={"width_ratios": [3, 1.3]} if ncols == 2 else None)
+    axes = np.atleast_1d(axes)
+    ax = axes[0]
+    t = np.arange(fz.size) * dt
+    ax.axhspan(target - band, target + band, color="C2", alpha=0.25, label=f"settled band {target:g} ± {band:g} N")
+    ax.plot(t, fz, color="C0", lw=0.9, label="sensor Fz")
+    moves = np.asarray(moves, dtype=int)
+    if moves.size:
+        ax.plot(t[moves], np.full(moves.size, ax.get_ylim()[0]), "|", color="k", ms=8, label="move executed")
+    if force_limit is not None and force_limit < 3 * max(fz.max(), target):
+        ax.axhline(force_limit, color="C3", ls="--", lw=1, label=f"safety limit {force_limit:g} N")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("Fz [N]")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8, loc="upper right", frameon=False)
+    if settled is not None:
+        settled = np.asarray(settled, dtype=float)
+        axes[1].hist(settled, bins=30, color="C0")
+        axes[1].axvspan(target - band, target + band, color="C2", alpha=0.25)
+        axes[1].set_xlabel("settled Fz after a move [N]")
+        axes[1].set_ylabel("moves")
+        axes[1].set_title(f"all searches ({settled.size} moves)", fontsize=10)
+    return fig
+
+
+__all__ = ["LABEL_COLOURS", "plot_force_settling", "QUADRANT_TITLES", "plot_confusion", "plot_direction_field",
            "plot_outcomes_over_starts", "plot_search_trajectories", "plot_strategy_comparison",
            "plot_table1"]

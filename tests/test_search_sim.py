@@ -1,0 +1,106 @@
+"""The searching phase of paper 000 on the 3D simulator: the physics the MLP relies on, the
+collection's independence of history, and a quick end-to-end run (collect, train, search).
+
+Kept small (a ±3 mm grid at 0.5 mm, a handful of searches): under a minute on one core.
+"""
+
+import numpy as np
+import pytest
+
+from peginhole.config import ParameterError
+from peginhole.experiments import search_mlp as sm
+from peginhole.learn import direction_mlp as dm
+
+MM = 1e-3  # [m]
+QUADRANTS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
+
+
+@pytest.fixture(scope="module")
+def quiet_env():
+    env = sm.make_env(ft_noise=False)
+    yield env
+    env.close()
+
+
+def test_moment_about_the_tip_points_away_from_the_hole_in_every_quadrant(quiet_env):
+    """With the sensor noise off, a peg pressed 2 mm (per axis) off the hole centre rests on the
+    crescent of its face outside the hole, on the far side: the moment about the tip,
+    (-My, Mx), has a clear positive component along the offset in every quadrant. The
+    reading is the sensor's, moved from the sensor origin to the tip (``M - r x F``)."""
+    loop = sm.ForceLoop(quiet_env)
+    for q in QUADRANTS:
+        info = loop.touch_down(2 * MM * q, seed=0)
+        assert loop.settled
+        assert abs(info["wrench"][2] - loop.press.force_target) <= loop.press.force_band
+        m_tip = sm.moments_about_tip(loop.wrench, quiet_env.sim.tcp_offset)[0]
+        v = np.array([-m_tip[1], m_tip[0]])
+        cos = v @ q / (np.linalg.norm(v) * np.linalg.norm(q))
+        assert cos > 0.3, f"quadrant {q}: moment direction {v} is not along the offset (cos {cos:.2f})"
+
+
+def test_a_press_does_not_depend_on_the_previous_press(quiet_env):
+    """Resetting near the plate must not inherit Bullet's cached contacts: the same grid point
+    gives a bit-identical reading whatever was pressed before it (and so whatever the split of
+    the grid between processes)."""
+    loop = sm.ForceLoop(quiet_env)
+    first = loop.touch_down(np.array([3 * MM, 2 * MM]), seed=1)["wrench"].copy()
+    loop.touch_down(np.array([-5 * MM, 1 * MM]), seed=2)
+    loop.touch_down(np.array([3.5 * MM, 2 * MM]), seed=3)
+    again = loop.touch_down(np.array([3 * MM, 2 * MM]), seed=1)["wrench"]
+    np.testing.assert_array_equal(first, again)
+
+
+def test_peg_over_the_hole_falls_and_counts_as_a_drop(quiet_env):
+    """At the hole centre the force loop cannot settle: the peg keeps going down, and the probe
+    reports a drop beyond the paper's 3 mm success threshold."""
+    loop = sm.ForceLoop(quiet_env, sm.PressSettings(settle_max_steps=200))
+    probe = sm.SimProbe(loop, seed=0)
+    probe(np.zeros(2))
+    assert not loop.settled
+    assert -loop.tip_z > 3 * MM
+
+
+def test_bad_probe_mode_is_a_one_line_error(quiet_env):
+    with pytest.raises(ParameterError, match="mode"):
+        sm.SimProbe(sm.ForceLoop(quiet_env), seed=0, mode="hover")
+
+
+def test_map_probe_interpolates_nodes_and_drops_where_the_peg_fell():
+    xy = dm.grid_offsets(2 * MM, 1 * MM)
+    wrench = np.zeros((len(xy), 6))
+    wrench[:, 3] = xy[:, 0]  # Mx = Px, linear: bilinear interpolation must be exact
+    pz = np.where(np.all(xy == 0, axis=1), -2 * MM, 0.0)
+    ds = dm.DirectionDataset.from_samples(wrench, np.column_stack([xy, pz]))
+    probe = sm.MapProbe(ds, 1 * MM, np.random.default_rng(0), noise=np.zeros(6))
+    w, drop = probe(np.array([0.3 * MM, 1.7 * MM]))
+    assert w[3] == pytest.approx(0.3 * MM)
+    assert drop == 0.0
+    assert probe(np.array([0.2 * MM, -0.3 * MM]))[1] > sm.DROP_THRESHOLD
+    with pytest.raises(ParameterError, match="square grid"):
+        sm.MapProbe(ds.subset(np.arange(len(ds) - 1)), 1 * MM, np.random.default_rng(0))
+
+
+def test_quick_run_learns_above_chance_and_finds_the_hole_from_every_quadrant():
+    """The issue's quick run: a coarse grid with the sensor noise on trains an MLP clearly
+    above chance on four balanced classes, and the MLP-guided search in the simulator drops
+    the peg into the hole from at least one of two starts in each quadrant."""
+    out = sm.collect_dataset(3, 3 * MM, 0.5 * MM, sm.PressSettings(), {"ft_noise": True}, progress=False)
+    ds = out["dataset"]
+    assert out["settled"].mean() > 0.9
+    model = sm.train_seed(0, ds)
+    assert dm.evaluate(model, ds).accuracy > 0.4
+    env = sm.make_env(ft_noise=True)
+    try:
+        for q in QUADRANTS:
+            ok = False
+            for start in (2.5 * MM * q, np.array([1.5, 2.5]) * MM * q):
+                r = sm.search_hole(env, model, start, seed=5, max_steps=30)
+                assert np.all(r.trajectory[1:] - r.trajectory[:-1] != 0, axis=1).sum() == 0  # one axis per move
+                if r.success:
+                    assert r.drops[-1] > sm.DROP_THRESHOLD
+                    assert np.all(r.drops[:-1] <= sm.DROP_THRESHOLD)
+                    ok = True
+                    break
+            assert ok, f"no search from quadrant {q} reached the hole"
+    finally:
+        env.close()
