@@ -154,3 +154,16 @@ def test_arm_is_a_stiff_linear_spring_in_z():
     # linear: force per depth is the same at every depth within 5 %
     k_each = f / (np.array(s["depths_um"]) * 1e-6)
     assert np.ptp(k_each) / np.mean(k_each) < 0.05
+
+
+def test_two_pegs_200_mm_apart_insert_into_a_0_04_mm_fit():
+    """Paper 001's dual peg-in-hole: 30.00 mm holes, 29.96 mm pegs, offset onto the chamfers."""
+    env = make(pegs=2, clearance_mm=0.04, hole_depth_mm=8.0)
+    try:
+        r = audit.admittance_insert(env, max_steps=150, options={"offset_mm": (0.3, -0.2), "tilt_deg": (0.0, 0.0)})
+        tips = env.sim.peg_tips()
+    finally:
+        env.close()
+    assert r.success and r.max_force_n > 1.0, r
+    assert r.max_penetration_mm < PENETRATION_BOUND * 0.04
+    assert np.linalg.norm(tips[1] - tips[0]) == pytest.approx(0.200, abs=1e-6)
