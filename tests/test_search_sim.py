@@ -104,3 +104,46 @@ def test_quick_run_learns_above_chance_and_finds_the_hole_from_every_quadrant():
             assert ok, f"no search from quadrant {q} reached the hole"
     finally:
         env.close()
+
+
+# ----------------------------------------------------------------------------- pure helpers of the notebook
+def test_moments_about_the_tip_remove_the_lever_of_a_force_at_the_tip():
+    """A force applied at the tip of a vertical tool, read at the sensor origin L above it,
+    has zero moment about the tip."""
+    lever = 0.1  # [m]
+    f = np.array([1.5, -2.0, 5.0])  # [N] at the tip
+    r = np.array([0.0, 0.0, -lever])  # sensor origin -> tip
+    sensor = np.concatenate([f, np.cross(r, f)])
+    np.testing.assert_allclose(sm.moments_about_tip(sensor, lever), [[0.0, 0.0]], atol=1e-15)
+
+
+def test_filtered_noise_matches_the_sensor_model():
+    from peginhole.sim.ft_sensor import FTSensorModel, FTSensorSpec
+
+    spec = FTSensorSpec(bias_force=0.0, bias_torque=0.0, drift_force=0.0, drift_torque=0.0)
+    model = FTSensorModel(spec, 1e-3, enabled=True, rng=np.random.default_rng(0))
+    y = np.array([model.update(np.zeros(6)).copy() for _ in range(40000)])[100:]
+    np.testing.assert_allclose(y.std(axis=0), sm.filtered_sensor_noise(), rtol=0.05)
+
+
+def test_direct_moves_and_point_seeds():
+    assert sm.min_moves(np.array([2.0, -1.0]) * MM, 0.5 * MM) == 6
+    assert sm.min_moves(np.array([0.2, 0.0]) * MM, 0.5 * MM) == 1
+    assert sm.min_moves(np.array([2.0, 0.0]) * MM, 0.5 * MM, capture=0.5 * MM) == 3
+    seeds = {sm.point_seed(0, i) for i in range(1000)}
+    assert len(seeds) == 1000
+    assert sm.point_seed(0, 5) == sm.point_seed(0, 5) != sm.point_seed(1, 5)
+
+
+def test_config_rules_are_one_line_errors():
+    with pytest.raises(ParameterError, match="fig8_offset_mm"):
+        sm.Config.create(fig8_offset_mm=8.0, grid_half_range_mm=5.0)
+    with pytest.raises(ParameterError, match="grid_spacing_mm"):
+        sm.Config.create(grid_spacing_mm=0.3)
+    with pytest.raises(ParameterError, match="seeds"):
+        sm.Config.create(seeds=0)
+    quick = sm.Config.create(quick=True)
+    assert quick.grid_half_range_mm == 3.0 and quick.seeds == 1
+    assert sm.Config.create(quick=True, seeds=3).seeds == 3
+    starts = sm.Config.create().fig8_starts
+    assert np.all(np.sign(starts) == [[-1, 1], [1, 1], [-1, -1], [1, -1]])

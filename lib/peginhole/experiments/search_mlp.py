@@ -354,7 +354,9 @@ def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSe
     xy = dm.grid_offsets(half_range, spacing)
     n_side = int(round(math.sqrt(len(xy))))
     rows = np.arange(len(xy)).reshape(n_side, n_side)
-    n_chunks = max(1, min(n_side, 4 * int(n_jobs)))
+    # a few chunks per process balance the load; small grids get one per process (each chunk
+    # builds its own scene, ~0.5 s)
+    n_chunks = max(1, min(n_side, int(n_jobs) * (4 if len(xy) > 1000 else 1)))
     chunks = [c.ravel() for c in np.array_split(rows, n_chunks)]
     job = joblib.delayed(collect_points)
     calls = [job(xy[c], c, seed=seed, press=press, env_kwargs=env_kwargs) for c in chunks]
@@ -615,20 +617,34 @@ def sim_searches(seed: int, model, starts: np.ndarray, *, press: PressSettings, 
         env.close()
 
 
-def min_moves(start: np.ndarray, step: float, capture: float = 0.5 * MM) -> int:
-    """Fewest four-direction moves of ``step`` [m] from ``start`` [m] to within ``capture`` [m]
-    of the hole centre per axis (the lower bound of the steps claim)."""
+def min_moves(start: np.ndarray, step: float, capture: float = 0.0) -> int:
+    """Four-direction moves of ``step`` [m] from ``start`` [m] to within ``capture`` [m] of the
+    hole centre per axis; with ``capture = 0`` the claim's yardstick ``(|dx| + |dy|) / step``
+    (rounded up per axis)."""
     return int(sum(max(0, math.ceil((abs(c) - capture) / step)) for c in np.asarray(start, float)))
 
 
-def force_regulated(results: list[SimSearch], press: PressSettings, force_limit: float) -> dict:
-    """The safety-and-stability test of Section III-A-1 over searches: every settle ended inside
-    the band (``settled_in_band``), and the largest z force stayed below ``force_limit`` [N]."""
-    settled = np.concatenate([r.settled_fz[:-1] if r.success else r.settled_fz for r in results])
-    in_band = np.abs(settled - press.force_target) <= press.force_band
+def force_regulated(results: list[SimSearch], press: PressSettings, force_limit: float,
+                    ring: float = 2.0 * MM) -> dict:
+    """The safety-and-stability test of Section III-A-1 over searches.
+
+    ``holds`` if (a) after every move on the flat plate (more than ``ring`` [m] from the hole
+    centre, i.e. beyond the 0.5 mm radial clearance and the 1 mm chamfer) the force settled in
+    its band within the cap, and (b) the z force never reached ``force_limit`` [N]. Inside the
+    ring the peg may be sliding down the chamfer or falling, which no force loop settles.
+
+    Returns ``holds``, ``fraction_settled`` (on the flat plate), ``max_fz`` [N], the settled
+    forces ``settled`` (flat plate) and ``settled_near`` (inside the ring) [N].
+    """
+    flat, near = [], []
+    for r in results:
+        for xy, fz in zip(r.trajectory, r.settled_fz):
+            (flat if np.hypot(*xy) > ring else near).append(fz)
+    flat, near = np.array(flat), np.array(near)
+    in_band = np.abs(flat - press.force_target) <= press.force_band
     max_fz = max(float(r.fz.max()) for r in results)
-    return {"fraction_in_band": float(in_band.mean()), "max_fz": max_fz,
-            "holds": bool(in_band.all() and max_fz < force_limit), "settled": settled}
+    return {"fraction_settled": float(in_band.mean()) if flat.size else float("nan"), "max_fz": max_fz,
+            "holds": bool(in_band.all() and max_fz < force_limit), "settled": flat, "settled_near": near}
 
 
 # ----------------------------------------------------------------------------- notebook stages
@@ -834,12 +850,13 @@ def fig8_rows(results: list[dict], cfg: Config) -> list[dict]:
     rows = []
     for k, title in enumerate(("left-up", "right-up", "left-down", "right-down")):
         s = [r["searches"][k] for r in results]
-        rows.append({"start": title, "start error [mm]": str(tuple(np.round(s[0].trajectory[0] / MM, 1))),
+        e = s[0].trajectory[0] / MM
+        rows.append({"start": title, "start error [mm]": f"({e[0]:+.1f}, {e[1]:+.1f})",
                      "successes / seeds": f"{sum(x.success for x in s)} / {len(s)}",
                      "steps (seed 0)": s[0].steps,
                      "mean steps of successes": float(np.mean([x.steps for x in s if x.success]))
                      if any(x.success for x in s) else float("nan"),
-                     "fewest moves": min_moves(s[0].trajectory[0], step)})
+                     "direct moves": min_moves(s[0].trajectory[0], step)})
     return rows
 
 
