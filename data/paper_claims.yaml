@@ -500,9 +500,13 @@ claims:
     note: >-
       "it can be proven that this control system can stabilize the contact force near the
       target value so that safety and stability during the searching phase is ensured". Per
-      seed: 1 if, after each 0.5 mm move has settled, |Fz - Fz_target| is within the band
-      that triggers the next move, and Fz never exceeds a safety bound (the notebook states
-      both; the authors' code uses a 0.5 N band around 15 N).
+      seed: 1 if after every search move on the flat plate (more than 2 mm from the hole
+      centre) the force loop settles Fz inside its band within the settle cap, and Fz never
+      reaches the env's 80 N safety threshold. A settled reading is in the band by
+      construction, so the test is that the force settles at all. Moves within 2 mm are left
+      out: there the peg rides down the 1 mm chamfer or falls into the hole (the aim of the
+      search), which no force loop settles; the notebook reports them separately. Target
+      5 N with a 0.5 N band (the authors' search code holds Fz = 5 N).
   - id: p1.fig8.search_success
     notebook: "01"
     source: "Fig. 8 / Section IV-A"
