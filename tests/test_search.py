@@ -218,3 +218,19 @@ def test_figures_show_the_data_they_are_given(toy_model):
     plt.close(ps.plot_table1([m, m]))
     with pytest.raises(ParameterError, match="4 searches"):
         ps.plot_search_trajectories(results[:3])
+
+
+def test_search_gif_frames_one_per_position_and_checked():
+    from peginhole.control.search import SearchResult
+    from peginhole.plotting.search import search_gif_frames
+
+    traj = np.array([[2e-3, 1e-3], [1.5e-3, 1e-3], [1.5e-3, 0.5e-3]])
+    res = SearchResult(True, 2, traj, np.zeros((3, 6)), np.array([0.0, 0.0, 3.5e-3]), "dropped")
+    renders = [np.full((24, 32, 3), 200, np.uint8)] * 3
+    frames = search_gif_frames(res, renders, hole_radius=0.5e-3)
+    assert len(frames) == 3
+    assert all(f.dtype == np.uint8 and f.ndim == 3 and f.shape[2] == 3 for f in frames)
+    assert len({f.shape for f in frames}) == 1
+    assert not np.array_equal(frames[0], frames[-1])  # the path grows
+    with pytest.raises(ParameterError, match="one image per visited position"):
+        search_gif_frames(res, renders[:2])

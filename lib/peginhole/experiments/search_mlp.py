@@ -18,7 +18,8 @@ them to the simulator:
 - :class:`SimProbe` -- ``probe(xy) -> (wrench, drop)`` for :func:`peginhole.control.search.run_search`
   (touch down, then each move through the hybrid controller, as Section IV-A);
 - :func:`search_hole` -- the function the entire-process notebook (02) calls:
-  ``search_hole(env, model, start_offset) -> SearchResult``;
+  ``search_hole(env, model, start_offset) -> SearchResult`` (with :func:`make_env` for the scene
+  and :func:`trained_model` for a classifier trained on the dataset this notebook saved);
 - :class:`MapProbe` -- a cheap stand-in probe that reads the wrench off a *second*, independent
   collection over the plate (bilinear between its nodes), used only for the many-start
   comparison of strategies that the 3D simulator cannot afford (see the notebook).
@@ -194,6 +195,7 @@ class ForceLoop:
         self.ctl.reset()
         self.fz_trace, self.moves = [], []
         self.settle()
+        self._frame()
         return self.info
 
     def _period(self) -> bool:
@@ -232,8 +234,9 @@ class ForceLoop:
             n += 1
         if self.ctl.busy:  # the force never settled: the paper's rule forbids the move
             self.ctl.command(np.zeros(6))
+        n += self.settle(stop_depth=stop_depth)
         self._frame()
-        return n + self.settle(stop_depth=stop_depth)
+        return n
 
     def peck(self, dxy, *, lift: float, stop_depth: float | None = None) -> int:
         """Lift the peg ``lift`` [m] off the plate, step ``dxy`` [m] in free space, press again.
@@ -248,8 +251,9 @@ class ForceLoop:
             _, _, _, _, self.info = self.env.step_pose(np.array([*delta, 0.0, 0.0, 0.0]))
             self.fz_trace.append(float(self.info["wrench"][2]))
         self.moves.append(len(self.fz_trace) - 1)
+        n = 2 + self.settle(stop_depth=stop_depth)
         self._frame()
-        return 2 + self.settle(stop_depth=stop_depth)
+        return n
 
     def _frame(self) -> None:
         if self.frames is not None:
@@ -782,14 +786,17 @@ def markdown_table(rows: list[dict], digits: int = 2) -> str:
 
 
 def gif_frames(model, start, cfg: Config, *, seed: int = 0) -> tuple[SimSearch, list[np.ndarray]]:
-    """One search in the simulator with an RGB frame per move, for the GIF."""
+    """One search in the simulator, rendered: the camera image after every settled probe beside
+    the path and the drop so far (:func:`peginhole.plotting.search.search_gif_frames`)."""
+    from peginhole.plotting.search import search_gif_frames
+
     env = make_env(**cfg.env_kwargs(), render=True)
     try:
         res = search_hole(env, model, start, seed=point_seed(seed, 99_999), press=cfg.press(),
                           step=cfg.search_step_mm * MM, max_steps=cfg.max_search_steps, render=True)
-        return res, res.frames
     finally:
         env.close()
+    return res, search_gif_frames(res, res.frames, hole_radius=0.5 * cfg.clearance_mm * MM)
 
 
 # ----------------------------------------------------------------------------- tables and figures
@@ -892,7 +899,7 @@ def comparison_figure(results: list[dict], cfg: Config):
         ax = fig.add_subplot(gs[2 + j])
         c = results[0]["comparison"][name]
         plots.plot_outcomes_over_starts(ax, results[0]["starts"], c["success"], steps=c["steps"],
-                                        hole_radius=hole_radius(cfg), title=f"{name}: outcome by start (seed 0)")
+                                        title=f"{name}: outcome by start (seed 0)")
     return fig
 
 
@@ -900,3 +907,45 @@ def comparison_figure(results: list[dict], cfg: Config):
 class _Outcome:
     success: bool
     steps: int
+
+
+def is_cycling(result: SearchResult, window: int = 8) -> bool:
+    """True if a failed search spent its last ``window`` moves on at most two positions (two
+    neighbouring nodes whose predicted moves point at each other)."""
+    if result.success or len(result.trajectory) < window:
+        return False
+    tail = np.round(np.asarray(result.trajectory[-window:]) / 1e-6).astype(np.int64)
+    return len(np.unique(tail, axis=0)) <= 2
+
+
+def sim_failure_rows(results: list[dict]) -> list[dict]:
+    """Failed MLP searches in the 3D simulator: where they started, ended, and whether they cycled."""
+    rows = []
+    for r in results:
+        for s in r["searches"]:
+            if not s.success:
+                e0, e1 = s.trajectory[0] / MM, s.trajectory[-1] / MM
+                rows.append({"seed": r["seed"], "start [mm]": f"({e0[0]:+.1f}, {e0[1]:+.1f})",
+                             "end [mm]": f"({e1[0]:+.1f}, {e1[1]:+.1f})", "steps": s.steps, "reason": s.reason,
+                             "two-node cycle": is_cycling(s)})
+    return rows
+
+
+def trained_model(seed: int = 0, *, quick: bool = False, out_dir: str = "") -> dm.DirectionModel:
+    """The classifier of seed ``seed`` trained on the dataset this notebook saved
+    (``<results>/data/01_search_mlp/01_search_mlp_dataset.npz``), for other notebooks.
+
+    Example (the entire process of notebook 02)::
+
+        model = search_mlp.trained_model(0)
+        env = search_mlp.make_env()
+        result = search_mlp.search_hole(env, model, np.array([4e-3, -3e-3]), seed=1)
+        # result.success -> the peg is in the hole, the force loop settled; insert from here
+    """
+    from peginhole import paths
+
+    path = paths.results_dir(quick, out_dir) / "data" / "01_search_mlp" / "01_search_mlp_dataset.npz"
+    if not path.exists():
+        raise ParameterError(f"{path} does not exist: run notebook 01 first "
+                             "(python -m peginhole reproduce --only 01)")
+    return train_seed(seed, dm.DirectionDataset.load(path))

@@ -235,7 +235,7 @@ def plot_strategy_comparison(axes, per_strategy: Mapping[str, Sequence[Sequence]
     axes[0].set_ylim(0, 1.05)
     axes[1].set_ylabel("mean steps to success")
     for ax in axes:
-        ax.set_xticks(x, names)
+        ax.set_xticks(x, [n.replace(" ", "\n") for n in names])
     return axes
 
 
@@ -277,6 +277,55 @@ def plot_force_settling(fz, moves, *, target: float, band: float, dt: float, set
     return fig
 
 
-__all__ = ["LABEL_COLOURS", "plot_force_settling", "QUADRANT_TITLES", "plot_confusion", "plot_direction_field",
+def search_gif_frames(result, renders: Sequence[np.ndarray], *, hole_radius: float | None = None,
+                      drop_threshold: float = 3e-3) -> list[np.ndarray]:
+    """GIF frames of one search: the simulator's camera beside the xy path and the drop so far.
+
+    Args:
+        result: a :class:`~peginhole.control.search.SearchResult` with one render per visited
+            position (``len(renders) == len(result.trajectory)``).
+        renders: RGB images ``(h, w, 3)`` uint8, in visiting order.
+    Returns RGB frames ``(H, W, 3)`` uint8.
+    """
+    traj = np.asarray(result.trajectory) * MM
+    drops = np.asarray(result.drops) * MM
+    if len(renders) != len(traj):
+        raise ParameterError(f"renders must hold one image per visited position ({len(traj)}), got {len(renders)}")
+    lim = max(1.0, float(np.abs(traj).max()) + 0.6)
+    frames = []
+    for k in range(len(traj)):
+        fig, axes = plt.subplots(1, 3, figsize=(9.6, 3.0), dpi=80, gridspec_kw={"width_ratios": [1.35, 1, 0.8]})
+        axes[0].imshow(renders[k])
+        axes[0].set_axis_off()
+        axes[0].set_title("pybullet camera", fontsize=9)
+        ax = axes[1]
+        ax.plot(traj[:k + 1, 0], traj[:k + 1, 1], "-o", color="C0", ms=3, lw=1)
+        ax.plot(*traj[0], "o", color="C2", ms=6)
+        ax.plot(0, 0, "k+", ms=9)
+        if hole_radius is not None:
+            ax.add_patch(Circle((0, 0), hole_radius * MM, fill=False, ec="k", lw=0.8, ls="--"))
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x − hole [mm]", fontsize=8)
+        ax.set_ylabel("y − hole [mm]", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_title(f"step {k} of {len(traj) - 1}", fontsize=9)
+        ax = axes[2]
+        ax.bar([0], [drops[k]], color="C3" if drops[k] > drop_threshold * MM else "C0")
+        ax.axhline(drop_threshold * MM, color="k", ls=":", lw=1)
+        ax.set_ylim(min(-0.5, drops.min()), max(4.0, drops.max() + 0.5))
+        ax.set_xticks([])
+        ax.set_ylabel("drop below start [mm]", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_title("success at 3 mm", fontsize=9)
+        fig.tight_layout()
+        fig.canvas.draw()
+        frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+        plt.close(fig)
+    return frames
+
+
+__all__ = ["LABEL_COLOURS", "plot_force_settling", "search_gif_frames", "QUADRANT_TITLES", "plot_confusion", "plot_direction_field",
            "plot_outcomes_over_starts", "plot_search_trajectories", "plot_strategy_comparison",
            "plot_table1"]
