@@ -50,8 +50,9 @@ class SimSpec:
     """Numerical and servo settings of the simulator (SI)."""
 
     physics_dt: float = 1e-3  # [s] 1 kHz: coarser steps let a tight fit's wall penetrate
-    solver_iterations: int = 300  # cap; the solver stops early at its residual threshold. 50-100
-    # left an interference-fitted peg at 200 N forced 0.15 mm into the wall (see docs/sim3d.md)
+    solver_iterations: int = 500  # cap; the solver stops early at its residual threshold (about
+    # 100 iterations per step deep in a tight hole). A wedged oversized peg needs the cap: at
+    # 300 a compliant 40 N push forced one 0.15 mm into the wall, at 500 it held (docs/sim3d.md)
     friction: float = FRICTION_AL_AL  # [-]
     servo_bandwidth: float = 150.0  # [rad/s] joint servo natural frequency (about 24 Hz)
     servo_damping: float = 1.0  # [-] joint servo damping ratio
@@ -62,8 +63,8 @@ class SimSpec:
     def __post_init__(self) -> None:
         if not 1e-4 <= self.physics_dt <= 5e-3:
             raise ParameterError(f"physics_dt = {self.physics_dt!r} is out of range: allowed [1e-4, 5e-3] s")
-        if not 5 <= self.solver_iterations <= 500:
-            raise ParameterError(f"solver_iterations = {self.solver_iterations!r} is out of range: allowed [5, 500]")
+        if not 5 <= self.solver_iterations <= 2000:
+            raise ParameterError(f"solver_iterations = {self.solver_iterations!r} is out of range: allowed [5, 2000]")
         if not 0.0 <= self.friction <= 2.0:
             raise ParameterError(f"friction = {self.friction!r} is out of range: allowed [0, 2]")
         if not 10.0 <= self.servo_bandwidth * 1.0 <= 0.5 / self.physics_dt:
@@ -399,9 +400,9 @@ class InsertionSim:
 
     def sensor_origin(self) -> np.ndarray:
         """Position [m] of the F/T sensor origin (the flange) in the base frame."""
+        # index 4 is the URDF link frame (the sensor joint's frame), not the link's COM
         ls = self.bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=True)
-        return units.from_engine_length(ls[4]) - self.tool_body_com_z * np.array(
-            self.bc.getMatrixFromQuaternion(ls[5])).reshape(3, 3)[:, 2]
+        return units.from_engine_length(ls[4])
 
     def hole_centres(self) -> np.ndarray:
         """(pegs, 3) hole centres on the plate top [m], base frame."""
