@@ -125,7 +125,9 @@ def test_tilted_peg_jams_with_stiff_setting_and_inserts_with_compliant_one():
         compliant = audit.admittance_insert(env, K=0.0, max_steps=500, options=opts)
     finally:
         env.close()
-    assert not stiff.success and stiff.depth_mm < 5.0  # jammed in the mouth (it stalls within ~50 steps)
+    assert not stiff.success and stiff.depth_mm < 5.0  # stuck in the hole's mouth ...
+    assert stiff.depths_mm[-1] - stiff.depths_mm[99] < 0.05  # ... and stalled, not slow
+    assert stiff.depths_mm[-1] > 0.5  # it did enter the chamfer
     assert compliant.success, compliant
 
 

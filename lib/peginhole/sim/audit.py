@@ -29,6 +29,7 @@ class InsertResult:
     max_penetration_mm: float
     success: bool
     unsafe_steps: int
+    depths_mm: list | None = None  # depth after every step (admittance_insert only)
 
 
 def _make(**kw):
@@ -47,15 +48,17 @@ def admittance_insert(env, *, B=COMPLIANT_B, K=0.0, force=PUSH_FORCE, max_steps:
     unsafe = 0
     k = 0
     goal = stop_depth_mm if stop_depth_mm is not None else env.goal_depth * 1e3
+    depths = []
     for k in range(1, max_steps + 1):
         _, _, _, _, info = env.step_pose(ctl.step(info[WRENCH_KEY], target))
         fmax = max(fmax, float(np.max(np.abs(info["true_wrench"][:3]))))
         tmax = max(tmax, float(np.max(np.abs(info["true_wrench"][3:]))))
         unsafe += info["unsafe"]
+        depths.append(info["depth_mm"])
         if info["depth_mm"] >= goal:
             break
     return InsertResult(info["depth_mm"], k, fmax, tmax, info["max_penetration_mm"],
-                        info["depth_mm"] >= goal, unsafe)
+                        info["depth_mm"] >= goal, unsafe, depths)
 
 
 def position_push(env, *, speed_mm_per_step: float = 0.2, max_steps: int = 200, seed: int = 0,
