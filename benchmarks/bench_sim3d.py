@@ -23,17 +23,26 @@ from peginhole.envs.insert import InsertEnv
 from peginhole.sim import audit
 
 
-def bare_rate(env, n: int) -> float:
-    """stepSimulation calls per second from the env's current state (state restored after)."""
-    bc = env.sim.bc
-    sid = bc.saveState()
-    t = time.perf_counter()
-    for _ in range(n):
-        bc.stepSimulation()
-    dt = time.perf_counter() - t
-    bc.restoreState(sid)
-    bc.removeState(sid)
-    return n / dt
+class StepTimer:
+    """Times every ``stepSimulation`` call the env makes (benchmark only: wraps the client)."""
+
+    def __init__(self, env):
+        self.bc = env.sim.bc
+        self.times: list[float] = []
+        self._orig = self.bc.stepSimulation
+
+        def timed():
+            t = time.perf_counter()
+            self._orig()
+            self.times.append(time.perf_counter() - t)
+
+        self.bc.stepSimulation = timed
+
+    def take(self) -> float:
+        """Mean seconds per bare step since the last call."""
+        m = float(np.mean(self.times)) if self.times else float("nan")
+        self.times = []
+        return m
 
 
 def contact_state(env, steps: int = 40):
@@ -50,33 +59,33 @@ def contact_state(env, steps: int = 40):
 def bench_scene(pegs: int, quick: bool) -> dict:
     env = InsertEnv(pegs=pegs, clearance_mm=0.04, hole_depth_mm=20.0, ft_noise=True, max_steps=10**6,
                     terminate_on_unsafe=False)
-    n_bare = 300 if quick else 2000
     out = {"pegs": pegs, "substeps": env.substeps}
     try:
-        env.reset(seed=0)
-        out["bare_free"] = bare_rate(env, n_bare)
-        info = contact_state(env)
-        out["contacts"] = len(env.sim.contacts())
-        out["bare_contact"] = bare_rate(env, n_bare)
-        # scripted, contact-rich insertion
+        timer = StepTimer(env)
+        # random actions from the start pose: mostly free motion, some plate contact
+        env.reset(seed=1)
+        rng = np.random.default_rng(0)
+        n = 60 if quick else 400
+        timer.take()
+        t = time.perf_counter()
+        for _ in range(n):
+            env.step(rng.uniform(-1, 1, 6).astype(np.float32))
+        out["env_random"] = n / (time.perf_counter() - t)
+        out["bare_random"] = 1.0 / timer.take()
+        # scripted, contact-rich insertion: chamfer, then sliding along the wall
         t = time.perf_counter()
         r = audit.admittance_insert(env, max_steps=60 if quick else 300,
                                     options={"offset_mm": (0.6, 0.0), "tilt_deg": (0.5, 0.0)},
                                     stop_depth_mm=1e9)
         dt = time.perf_counter() - t
+        out["bare_insert"] = 1.0 / timer.take()
+        out["contacts"] = len(env.sim.contacts())
         out["env_insert"] = r.steps / dt
         out["insert_depth_mm"] = r.depth_mm
-        # random actions from a random start
-        env.reset(seed=1)
-        rng = np.random.default_rng(0)
-        n = 60 if quick else 400
-        t = time.perf_counter()
-        for _ in range(n):
-            env.step(rng.uniform(-1, 1, 6).astype(np.float32))
-        out["env_random"] = n / (time.perf_counter() - t)
     finally:
         env.close()
-    out["overhead_insert"] = (1.0 / out["env_insert"]) / (out["substeps"] / out["bare_contact"])
+    out["overhead_insert"] = (1.0 / out["env_insert"]) / (out["substeps"] / out["bare_insert"])
+    out["overhead_random"] = (1.0 / out["env_random"]) / (out["substeps"] / out["bare_random"])
     return out
 
 
@@ -85,13 +94,16 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     print(f"# machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
-    print("| scene | bare steps/s free | bare steps/s contact | contacts | env steps/s insert | "
-          "env steps/s random | overhead env/(substeps x bare) |")
-    print("|---|---|---|---|---|---|---|")
+    print("| scene | workload | bare stepSimulation/s | env control steps/s | substeps | "
+          "overhead env/(substeps x bare) |")
+    print("|---|---|---|---|---|---|")
     for pegs in (1, 2):
         o = bench_scene(pegs, args.quick)
-        print(f"| {pegs} peg{'s' if pegs > 1 else ''} | {o['bare_free']:.0f} | {o['bare_contact']:.0f} | "
-              f"{o['contacts']} | {o['env_insert']:.0f} | {o['env_random']:.0f} | {o['overhead_insert']:.2f} |")
+        name = f"{pegs} peg{'s' if pegs > 1 else ''}"
+        print(f"| {name} | random actions | {o['bare_random']:.0f} | {o['env_random']:.0f} | {o['substeps']} | "
+              f"{o['overhead_random']:.2f} |")
+        print(f"| {name} | admittance insertion (contact, {o['contacts']} contact points at the end) | "
+              f"{o['bare_insert']:.0f} | {o['env_insert']:.0f} | {o['substeps']} | {o['overhead_insert']:.2f} |")
     print()
     print("# clearance audit (compliant admittance insertion, 8 mm deep hole, noise off)")
     rows = audit.clearance_audit(clearances_mm=(3.0, 1.0, 0.2, 0.04, 0.02), offsets_mm=(0.0, 0.3),
