@@ -564,3 +564,33 @@ def write_gif(frames: Sequence[np.ndarray], path, duration_ms: int = 80) -> int:
     images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
     images[0].save(path, save_all=True, append_images=images[1:], duration=duration_ms, loop=0, optimize=True)
     return len(images)
+
+
+# ---------------------------------------------------------------- tabular records
+def write_evaluation_csv(results: Sequence[dict[str, Any]], seeds: Sequence[int], path) -> None:
+    """One row per seed, controller and tilt: steps, success, unsafe, peak |F| [N], peak |M| [N m]."""
+    import csv
+
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["seed", "controller", "tilt_deg", "steps", "success", "unsafe", "peak_force_n", "peak_moment_nm"])
+        for seed, r in zip(seeds, results):
+            for c in ("learned", "constant"):
+                for t, e in sorted(r[c].items()):
+                    w.writerow([seed, c, t, e["steps"], int(e["success"]), int(e["unsafe"]),
+                                f"{e['peak_force']:.4f}", f"{e['peak_moment']:.5f}"])
+
+
+def write_entire_csv(tasks: Sequence[dict[str, Any]], seeds: Sequence[int], path) -> None:
+    """One row per entire-process task: start error [mm], search and insertion outcomes."""
+    import csv
+
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["seed", "task", "offset_x_mm", "offset_y_mm", "search_success", "search_moves",
+                    "insert_success", "insert_steps", "unsafe", "success"])
+        for seed, t in zip(seeds, tasks):
+            for i in range(len(t["success"])):
+                w.writerow([seed, i, f"{t['offset_mm'][i][0]:.3f}", f"{t['offset_mm'][i][1]:.3f}",
+                            int(t["search_success"][i]), int(t["search_steps"][i]), int(t["insert_success"][i]),
+                            int(t["insert_steps"][i]), int(t["unsafe"][i]), int(t["success"][i])])
