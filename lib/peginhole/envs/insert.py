@@ -92,7 +92,9 @@ class InsertEnv(gym.Env):
     init_offset_mm=0.0, init_tilt_deg=0.0, init_height_mm=1.0, ft_noise=True, max_steps=200,
     control_dt=0.008, max_translation_mm=1.0, max_rotation_deg=0.5, force_limit_n=80.0,
     torque_limit_nm=5.0, terminate_on_unsafe=True, friction=0.5, allow_interference=False,
-    render_mode=None)``. A negative ``clearance_mm`` (peg larger than the hole) raises unless
+    render_mode=None, sensor=None, sim_spec=None, hole_facets=48)``; ``sensor`` takes an
+    :class:`~peginhole.sim.ft_sensor.FTSensorSpec`, ``sim_spec`` a
+    :class:`~peginhole.sim.arm3d.SimSpec` (physics step, solver cap, servo, friction). A negative ``clearance_mm`` (peg larger than the hole) raises unless
     ``allow_interference=True``. ``goal_depth_mm=None`` means ``hole_depth_mm − 2``.
     ``control_dt`` defaults to paper 000's T_c = 8 ms (125 Hz).
 
