@@ -49,6 +49,6 @@ def test_random_actions_short():
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not os.environ.get("PEGINHOLE_SLOW"), reason="1e5 physics steps (~1 min); set PEGINHOLE_SLOW=1")
+@pytest.mark.skipif(not os.environ.get("PEGINHOLE_SLOW"), reason="1e5 physics steps (36-73 s measured); set PEGINHOLE_SLOW=1")
 def test_random_actions_1e5_physics_steps():
     _check(_random_run(100_000, seed=1))
