@@ -27,7 +27,7 @@ test: venv
 	$(PY) -m pytest -n 2 --dist loadgroup
 
 unit: venv
-	$(PY) -m pytest -n 2 -m "not notebooks"
+	$(PY) -m pytest -n 2 -m "not notebooks and not slow"
 
 clean-build:
 	rm -rf build

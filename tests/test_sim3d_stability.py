@@ -1,6 +1,5 @@
 """Random-action stability of Insert-v0: no NaN, nothing leaves the workspace, no explosion."""
 
-import os
 
 import numpy as np
 import pytest
@@ -49,6 +48,5 @@ def test_random_actions_short():
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not os.environ.get("PEGINHOLE_SLOW"), reason="1e5 physics steps (36-73 s measured); set PEGINHOLE_SLOW=1")
 def test_random_actions_1e5_physics_steps():
     _check(_random_run(100_000, seed=1))
