@@ -9,7 +9,8 @@ import pytest
 from peginhole import paths
 from peginhole.config import NotebookConfig
 from peginhole.run import Run
-from peginhole.runner import RunnerError, discover, make_plan, parse_value, reproduce
+from peginhole.runner import (RunnerError, clear_caches, discover, make_plan, parse_value,
+                              reproduce)
 
 EXPECTED = {"01": "01_search_mlp", "02": "02_fuzzy_q_insert", "03": "03_gvf_fldvtsp",
             "04": "04_passive_compliance"}
@@ -91,9 +92,12 @@ def test_cached_stage_is_computed_once_and_fresh_clears_it(tmp_path):
     again = Run("01_search_mlp", cfg).cached(expensive)        # an interrupted run resumes
     assert again(seed=1, size=3) == [1, 1, 1]
     assert calls.read_text().split() == ["1", "2"]
+    other = tmp_path / "cache" / "02_fuzzy_q_insert"
+    other.mkdir(parents=True)
     plan = make_plan(build_dir=str(tmp_path), only=["01"], jobs=1, quick=True)
     assert (tmp_path / "cache" / "01_search_mlp").exists()
-    assert reproduce(plan, fresh=True, log=False) == 0
+    clear_caches(plan)                                         # what --fresh does first
+    assert not (tmp_path / "cache" / "01_search_mlp").exists() and other.exists()
     again = Run("01_search_mlp", cfg).cached(expensive)
     assert again(seed=1, size=3) == [1, 1, 1]
     assert calls.read_text().split() == ["1", "2", "1"]       # --fresh recomputed it

@@ -153,13 +153,19 @@ def _execute(key: str, src: Path, dst: Path, parameters: dict[str, Any], log: bo
     return {"ok": True, "seconds": time.perf_counter() - t0}
 
 
+def clear_caches(plan: Plan) -> None:
+    """Delete the cached stages of the plan's notebooks (``--fresh``); other notebooks keep theirs."""
+    if plan.cache_dir is not None:
+        for path in plan.notebooks.values():
+            shutil.rmtree(plan.cache_dir / path.stem, ignore_errors=True)
+
+
 def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
     """Execute the plan; returns a process exit code (0 when every notebook succeeded)."""
     import joblib
 
-    if fresh and plan.cache_dir is not None:
-        for path in plan.notebooks.values():
-            shutil.rmtree(plan.cache_dir / path.stem, ignore_errors=True)
+    if fresh:
+        clear_caches(plan)
     tasks = [(key, path, plan.executed_dir / path.name, plan.parameters[key])
              for key, path in plan.notebooks.items()]
     # longest first (by the last recorded run), so parallel notebooks finish close together
