@@ -125,9 +125,9 @@ class Config(NotebookConfig):
     render_gif: bool = True
     """write an animated GIF of one learned insertion"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 4, "tilt_sweep_deg": [8.0],
-                                       "sweep_scale": [1.0], "window": 2, "entire_tasks": 2,
-                                       "search_grid_mm": 2.0, "max_search_steps": 60}
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 4, "tilt_sweep_deg": [8.0], "goal_depth_mm": 12.0,
+                                       "k_max": 20, "sweep_scale": [1.0], "window": 2, "entire_tasks": 2,
+                                       "search_grid_mm": 2.0, "entire_range_mm": 4.0, "max_search_steps": 30}
 
     def check(self) -> None:
         if self.new_tilt_deg <= self.train_tilt_deg:
