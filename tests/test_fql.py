@@ -227,3 +227,39 @@ def test_bad_inputs_raise_one_line_errors():
     bank.act([[0.1], [0.2]])
     with pytest.raises(ParameterError, match="rewards"):
         bank.update([0.0, 0.0, 0.0], [[0.1], [0.2]])
+
+
+# ---------------------------------------------------------------- notebook 02's Fig. 10 measures
+def test_fig10_measures_on_curves_with_known_answers():
+    from peginhole.experiments import fuzzy_q_insert as fq
+
+    # steps fall from 50 to 40 after episode 20 and stay: the 5-episode average is within 10%
+    # (4 steps) of its final value 40 from the window of episodes 19-23 on (mean 44); the
+    # window 18-22 (mean 46) is still outside
+    steps = np.array([50.0] * 20 + [40.0] * 40)
+    assert fq.convergence_episode(steps, 5, 0.1) == 23
+    assert fq.steps_reduction(steps, 10) == pytest.approx(0.2)
+    rewards = np.array([-10.0] * 10 + [-8.0] * 50)
+    assert fq.reward_increase(rewards, 10) == pytest.approx(0.2)  # (-8 - -10) / |-10|
+    flat = np.full(30, 37.0)
+    assert fq.convergence_episode(flat, 5, 0.1) == 5  # converged from the first window
+    late = np.array([50.0] * 29 + [30.0])  # changes only at the very end: censored at the budget
+    assert fq.convergence_episode(late, 1, 0.1) == 30
+    assert fq.failure_tilt({2.0: {"success": True}, 6.0: {"success": False}, 8.0: {"success": False}}) == 6.0
+    assert fq.failure_tilt({2.0: {"success": True}}) == float("inf")
+
+
+def test_notebook02_learners_use_the_paper_action_set_for_rotations():
+    from peginhole.experiments import fuzzy_q_insert as fq
+
+    s = fq.Config.create().settings()
+    sets = s.action_sets_paper()
+    np.testing.assert_allclose(sets["rx"], [50.0, 75.0, 100.0])
+    np.testing.assert_allclose(s.action_sets()["rx"], [0.5, 0.75, 1.0])  # x (0.1 m)^2 [N m s/rad]
+    learner = fq.build_learner(s, np.random.default_rng(0))
+    assert learner.names == DIRECTIONS
+    assert all(learner[d].n_rules == 25 for d in DIRECTIONS)
+    # the damping of each direction stays inside its action set's hull for any state
+    u = learner.act(np.zeros((6, 2)))
+    for i, d in enumerate(DIRECTIONS):
+        assert sets[d].min() * (0.01 if i >= 3 else 1) - 1e-9 <= u[i] <= sets[d].max() * (0.01 if i >= 3 else 1) + 1e-9
