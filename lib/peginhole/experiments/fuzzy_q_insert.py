@@ -504,9 +504,9 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
     task_env = InsertEnv(init_height_mm=sm.APPROACH_HEIGHT / sm.MM, **common)
     wrap = dict(inertia=paper_gains_to_si(s.inertia, s.lever),
                 damping_range=(0.5 * s.constant_si(), 2.0 * s.constant_si()),
-                target_wrench=(0.0, 0.0, s.force_target, 0.0, 0.0, 0.0), max_steps=s.k_max)
-    approach = VariableImpedanceWrapper(approach_env, hold_steps=1, max_steps=10**6, **{k: v for k, v in wrap.items() if k != "max_steps"})
-    insert = VariableImpedanceWrapper(task_env, hold_steps=s.hold_steps, **wrap)
+                target_wrench=(0.0, 0.0, s.force_target, 0.0, 0.0, 0.0))
+    approach = VariableImpedanceWrapper(approach_env, hold_steps=1, max_steps=10**6, **wrap)
+    insert = VariableImpedanceWrapper(task_env, hold_steps=s.hold_steps, max_steps=s.k_max, **wrap)
     reward = s.reward()
     out = {"success": [], "search_success": [], "search_steps": [], "insert_success": [], "insert_steps": [],
            "unsafe": [], "offset_mm": [], "phase_mean": [], "frames": []}
