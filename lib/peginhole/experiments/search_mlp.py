@@ -629,26 +629,42 @@ def min_moves(start: np.ndarray, step: float, capture: float = 0.0) -> int:
 
 
 def force_regulated(results: list[SimSearch], press: PressSettings, force_limit: float,
-                    ring: float = 2.0 * MM) -> dict:
+                    ring: float = 2.0 * MM, level: float = 0.2 * MM) -> dict:
     """The safety-and-stability test of Section III-A-1 over searches.
 
-    ``holds`` if (a) after every move on the flat plate (more than ``ring`` [m] from the hole
-    centre, i.e. beyond the 0.5 mm radial clearance and the 1 mm chamfer) the force settled in
-    its band within the cap, and (b) the z force never reached ``force_limit`` [N]. Inside the
-    ring the peg may be sliding down the chamfer or falling, which no force loop settles.
+    ``holds`` if (a) after every move on the flat plate (commanded more than ``ring`` [m] from
+    the hole centre, beyond the 0.5 mm radial clearance and the 1 mm chamfer, with the tip
+    within ``level`` [m] of its start height) the force settled in its band within the cap,
+    and (b) the z force never reached ``force_limit`` [N]. Elsewhere the peg may be sliding down
+    the chamfer, falling, or caught in the hole's mouth (then the arm no longer follows the
+    commanded xy), which no force loop settles; those moves are returned apart.
 
-    Returns ``holds``, ``fraction_settled`` (on the flat plate), ``max_fz`` [N], the settled
-    forces ``settled`` (flat plate) and ``settled_near`` (inside the ring) [N].
+    Returns ``holds``, ``fraction_settled`` (flat plate), ``max_fz`` [N], the settled forces
+    ``settled`` (flat plate) and ``settled_near`` (elsewhere) [N].
     """
     flat, near = [], []
     for r in results:
-        for xy, fz in zip(r.trajectory, r.settled_fz):
-            (flat if np.hypot(*xy) > ring else near).append(fz)
+        for xy, fz, drop in zip(r.trajectory, r.settled_fz, r.drops):
+            on_plate = np.hypot(*xy) > ring and abs(drop) < level
+            (flat if on_plate else near).append(fz)
     flat, near = np.array(flat), np.array(near)
     in_band = np.abs(flat - press.force_target) <= press.force_band
     max_fz = max(float(r.fz.max()) for r in results)
     return {"fraction_settled": float(in_band.mean()) if flat.size else float("nan"), "max_fz": max_fz,
             "holds": bool(in_band.all() and max_fz < force_limit), "settled": flat, "settled_near": near}
+
+
+def lateral_force_against_moves(results: list[SearchResult]) -> np.ndarray:
+    """Per move, the lateral sensor force [N] against the move just made, ``-F_xy . u``
+    (``u`` the move's unit vector): the friction a move in contact leaves behind."""
+    out = []
+    for r in results:
+        d = np.diff(np.asarray(r.trajectory), axis=0)
+        n = np.linalg.norm(d, axis=1)
+        ok = n > 0
+        u = d[ok] / n[ok, None]
+        out.append(-np.sum(np.asarray(r.wrenches)[1:][ok, :2] * u, axis=1))
+    return np.concatenate(out) if out else np.zeros(0)
 
 
 # ----------------------------------------------------------------------------- notebook stages
