@@ -935,7 +935,8 @@ def is_cycling(result: SearchResult, window: int = 8) -> bool:
 
 
 def sim_failure_rows(results: list[dict]) -> list[dict]:
-    """Failed MLP searches in the 3D simulator: where they started, ended, and whether they cycled."""
+    """Failed MLP searches in the 3D simulator: where they started and ended (commanded), whether
+    they cycled, and how far the tip was below its start height at the end."""
     rows = []
     for r in results:
         for s in r["searches"]:
@@ -943,7 +944,7 @@ def sim_failure_rows(results: list[dict]) -> list[dict]:
                 e0, e1 = s.trajectory[0] / MM, s.trajectory[-1] / MM
                 rows.append({"seed": r["seed"], "start [mm]": f"({e0[0]:+.1f}, {e0[1]:+.1f})",
                              "end [mm]": f"({e1[0]:+.1f}, {e1[1]:+.1f})", "steps": s.steps, "reason": s.reason,
-                             "two-node cycle": is_cycling(s)})
+                             "two-node cycle": is_cycling(s), "drop at end [mm]": float(s.drops[-1] / MM)})
     return rows
 
 
