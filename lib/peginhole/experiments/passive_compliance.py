@@ -220,3 +220,20 @@ def insertion_frames(r: L.Rollout, index: int = 0, label: str = "", every: int =
 
     return [render_arm(th, label=f"{label}  t = {k * 0.01:.2f} s")
             for k, th in enumerate(r.thetas[index]) if k % every == 0]
+
+
+def hand_policy_success(stiffness, settings: L.Settings, tests: int, seed: int = 0,
+                        gains=(50.0, 3.0, 0.5)) -> dict[str, np.ndarray]:
+    """A control experiment, not in the paper: the linear grid policy
+    ``w = (-k_x x, -F, -k_theta theta)`` (centre in x, push down, keep upright; gains
+    ``(k_x [N/m], F [N], k_theta [Nm/rad])``), written on the same 11^3 grid and run through
+    the same tests for each stiffness. Returns per-stiffness success ratios and mean costs."""
+    grid = L.paper_grid()
+    pts = grid.node_points()
+    kx, force, kt = gains
+    W = np.stack([-kx * pts[:, 0], np.full(len(pts), -force), -kt * pts[:, 2]], axis=1)
+    conds = [L.Condition(s) for s in stiffness]
+    rng = np.random.default_rng([seed, 2])
+    r = L.evaluate(np.repeat(W[None], len(conds), axis=0), conds, settings, tests, rng)
+    C = len(conds)
+    return {"success": r.success.reshape(C, -1).mean(1), "cost": r.cost.reshape(C, -1).mean(1)}

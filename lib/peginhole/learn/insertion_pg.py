@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -131,7 +131,6 @@ class Rollout:
     """(n, T, 3) true joint angles every 0.01 s, if recorded (for animations)"""
     visits: np.ndarray | None = None
     """(n, n_nodes) summed interpolation weight of each node"""
-    extra: dict = field(default_factory=dict)
 
 
 def rollout(sim: planar.PlanarArmSim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
