@@ -237,3 +237,23 @@ def hand_policy_success(stiffness, settings: L.Settings, tests: int, seed: int =
     r = L.evaluate(np.repeat(W[None], len(conds), axis=0), conds, settings, tests, rng)
     C = len(conds)
     return {"success": r.success.reshape(C, -1).mean(1), "cost": r.cost.reshape(C, -1).mean(1)}
+
+
+def write_seed_records(run, results: list[dict], seeds) -> list:
+    """Per seed, a tabular progress record beside the results: the unperturbed cost E(w) of
+    every trial for every condition (``learning_curves_seed<s>.csv``), and one table of test
+    success ratios per condition and seed (``test_success.csv``). Returns the paths."""
+    paths = []
+    for seed, r in zip(seeds, results):
+        names = r["names"]
+        rows = np.column_stack([np.arange(1, len(r["curves"][names[0]]) + 1)] + [r["curves"][n] for n in names])
+        path = run.data_path(f"learning_curves_seed{seed}.csv")
+        np.savetxt(path, rows, delimiter=",", header="trial," + ",".join(names), comments="", fmt="%.6g")
+        paths.append(path)
+    names = results[0]["names"]
+    table = np.array([[r["success"][n].mean() for n in names] for r in results])
+    path = run.data_path("test_success.csv")
+    np.savetxt(path, np.column_stack([np.asarray(list(seeds)), table]), delimiter=",",
+               header="seed," + ",".join(names), comments="", fmt="%.6g")
+    paths.append(path)
+    return paths
