@@ -190,7 +190,6 @@ class ForceLoop:
         """Reset the arm with the peg tip ``APPROACH_HEIGHT`` above the plate at ``offset`` [m]
         from the hole centre, then press until the force has settled (or the peg fell)."""
         off = np.asarray(offset, dtype=float)
-        forget_contacts(self.env)
         _, self.info = self.env.reset(seed=int(seed), options={"offset_mm": tuple(off / MM), "tilt_deg": (0.0, 0.0)})
         self.ctl.reset()
         self.fz_trace, self.moves = [], []
@@ -273,22 +272,6 @@ class ForceLoop:
     def offset(self) -> np.ndarray:
         """Measured lateral offset of the peg tip from the hole centre [m]."""
         return np.asarray(self.info["offset_mm"], dtype=float) * MM
-
-
-def forget_contacts(env) -> None:
-    """Drop Bullet's cached contact points before a reset, so that a reset near the plate does
-    not inherit the previous press's contact manifold.
-
-    Work-around: ``InsertionSim.reset`` restores the saved world with ``restoreState``, which
-    does not clear Bullet's persistent contact manifolds; a peg re-placed within the contact
-    breaking distance (2 mm here) then starts with the old points and warm-start impulses, and
-    the same press read different wrenches after different histories (e.g. Fx -1.54 vs -1.69 N
-    at one grid point, noise off). Moving the arm to its home posture, far above the plate,
-    and running collision detection once removes them.
-    """
-    sim = env.sim
-    sim._set_q(sim.q_rest)
-    sim.bc.performCollisionDetection()
 
 
 def make_env(*, clearance_mm: float = 1.0, peg_diameter_mm: float = 30.0, ft_noise: bool = True,

@@ -460,6 +460,12 @@ class InsertionSim:
     # ------------------------------------------------------------------ episode control
     def reset(self, pos: np.ndarray, rot: np.ndarray, settle_steps: int = 20) -> None:
         """Restore the initial world and place the TCP at ``pos``/``rot`` (must be contact-free)."""
+        # restoreState keeps Bullet's persistent contact manifolds: a peg re-placed within the
+        # contact breaking distance would start with the previous episode's points and warm-start
+        # impulses (the same press read different wrenches after different histories). Moving
+        # the arm to its home posture, far from the plate, and detecting collisions once drops them.
+        self._set_q(self.q_rest)
+        self.bc.performCollisionDetection()
         self.bc.restoreState(self._state0)
         q, err = self.kin.inverse(pos, rot, self.q_rest, q_rest=self.q_rest)
         if err > 1e-7:
