@@ -118,3 +118,24 @@ def test_run_writes_params_beside_claims(tmp_path):
     Run("02_fuzzy_q_insert", cfg)
     doc = json.loads((tmp_path / "claims" / "02_fuzzy_q_insert.json").read_text())
     assert doc == {"notebook": "02_fuzzy_q_insert", "params": {"quick": True}, "claims": {}}
+
+
+def test_source_digest_changes_with_any_source_file(tmp_path):
+    pkg = tmp_path / "pkg"
+    (pkg / "sim").mkdir(parents=True)
+    (pkg / "a.py").write_text("x = 1\n")
+    (pkg / "sim" / "b.py").write_text("y = 2\n")
+    first = paths.source_digest(pkg)
+    assert paths.source_digest(pkg) == first
+    (pkg / "sim" / "b.py").write_text("y = 3\n")
+    assert paths.source_digest(pkg) != first
+    assert len(first) == 12 and paths.source_digest() == paths.source_digest()
+
+
+def test_cache_lives_under_the_source_digest_and_older_ones_are_removed(tmp_path):
+    stale = tmp_path / "cache" / "01_search_mlp" / "0123456789ab"
+    stale.mkdir(parents=True)
+    cfg = NotebookConfig.create(out_dir=str(tmp_path / "r"), cache_dir=str(tmp_path / "cache"))
+    run = Run("01_search_mlp", cfg)
+    assert run.cache_dir == tmp_path / "cache" / "01_search_mlp" / paths.source_digest()
+    assert not stale.exists()

@@ -6,8 +6,10 @@ this file. Every path the notebooks, the runner and the tests use is derived her
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
+PACKAGE_DIR = Path(__file__).resolve().parent
 REPO_ROOT = Path(__file__).resolve().parents[2]
 NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
 DATA_DIR = REPO_ROOT / "data"
@@ -31,3 +33,19 @@ def cache_dir(quick: bool, cache: str | Path = "") -> Path:
     if cache:
         return Path(cache).resolve()
     return (QUICK_DIR / "cache") if quick else CACHE_DIR
+
+
+def source_digest(package_dir: Path = PACKAGE_DIR) -> str:
+    """A short hash of the package's Python sources.
+
+    Caches live under a folder named by it: joblib.Memory keys a cached stage on its own code and
+    arguments only, so a change in a simulator or learner it calls would otherwise be served
+    stale results.
+    """
+    h = hashlib.sha256()
+    for f in sorted(package_dir.rglob("*.py")):
+        h.update(f.relative_to(package_dir).as_posix().encode())
+        h.update(b"\0")
+        h.update(f.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()[:12]

@@ -13,6 +13,7 @@ for the ledger.
 from __future__ import annotations
 
 import json
+import shutil
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -41,7 +42,14 @@ class Run:
         self.results_dir = paths.results_dir(cfg.quick, cfg.out_dir)
         self.fig_dir = self.results_dir / "figures" / notebook
         self.data_dir = self.results_dir / "data" / notebook
-        self.cache_dir = paths.cache_dir(cfg.quick, cfg.cache_dir) / notebook
+        # keyed by the package's source too, so a changed library never serves stale stages;
+        # caches of older sources are removed
+        notebook_cache = paths.cache_dir(cfg.quick, cfg.cache_dir) / notebook
+        self.cache_dir = notebook_cache / paths.source_digest()
+        if notebook_cache.exists():
+            for old in notebook_cache.iterdir():
+                if old.is_dir() and old != self.cache_dir:
+                    shutil.rmtree(old, ignore_errors=True)
         self.memory = joblib.Memory(self.cache_dir, verbose=0)
         params = {k: v for k, v in cfg.as_dict().items() if k not in ("out_dir", "cache_dir", "n_jobs")}
         self.ledger = Ledger(notebook, self.results_dir, params=_jsonable(params))
@@ -50,7 +58,8 @@ class Run:
 
     # ------------------------------------------------------------- caching and parallelism
     def cached(self, fn: Callable) -> Callable:
-        """``fn`` cached on disk, keyed by its arguments and code (joblib.Memory).
+        """``fn`` cached on disk, keyed by its arguments and code (joblib.Memory) and by the
+        package's source digest (:func:`peginhole.paths.source_digest`).
 
         Pass the seed and every parameter the result depends on as arguments.
         """
