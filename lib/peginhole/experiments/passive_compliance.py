@@ -257,3 +257,16 @@ def write_seed_records(run, results: list[dict], seeds) -> list:
                header="seed," + ",".join(names), comments="", fmt="%.6g")
     paths.append(path)
     return paths
+
+
+def success_at_end(W: np.ndarray, seed: int, settings: L.Settings, tests: int) -> dict[str, np.ndarray]:
+    """Re-run one seed's 1x tests (same starts as :func:`train_and_evaluate_seed`) and score
+    them two ways: the peg bottom came within 5 mm of the hole floor at any time (the
+    notebook's success), and it is still there at the last control step (t = duration - 0.01 s)."""
+    rng = np.random.default_rng([seed, 1])
+    starts = L.sample_starts(rng, tests, settings)
+    r = L.evaluate(W[None], [L.Condition(1.0)], settings, tests, rng, starts=starts, record=True)
+    last = r.poses[:, -1]
+    held = (np.abs(last[:, 0]) < settings.hole_width / 2) & \
+        (last[:, 1] <= -planar.HOLE_DEPTH + planar.SUCCESS_TOLERANCE)
+    return {"any_time": r.success, "at_end": held}
