@@ -235,7 +235,7 @@ def _fmt(x: float) -> str:
 def _value_text(x: float, unit: str) -> str:
     """A value with its unit; fractions (success rates, reductions) shown as percent."""
     if unit == "fraction":
-        return f"{_fmt(100.0 * x)}%"
+        return f"{100.0 * x:.1f}".rstrip("0").rstrip(".") + "%"
     return f"{_fmt(x)}{f' {unit}' if unit else ''}"
 
 
