@@ -255,19 +255,6 @@ def _mesh(xyz, rpy, filename: str, visual: bool) -> str:
     return s
 
 
-def _ring(cx: float, cy: float, n: int, r_in: float, thick: float, z_top: float, z_bot: float,
-          visual: bool) -> list[str]:
-    """``n`` boxes whose inner faces are tangent to the circle ``r_in`` (an inscribed polygon)."""
-    out = []
-    half_w = FACET_OVERLAP * (r_in + thick) * math.tan(math.pi / n)
-    rc = r_in + 0.5 * thick
-    for i in range(n):
-        phi = 2.0 * math.pi * i / n
-        out.append(_box((cx + rc * math.cos(phi), cy + rc * math.sin(phi), 0.5 * (z_top + z_bot)), (0, 0, phi),
-                        (thick, 2 * half_w, z_top - z_bot), visual=visual))
-    return out
-
-
 RIM_WIDTH = 0.002  # [m] radial width of the facet hulls' top face beyond the chamfer
 COARSE_GAP = 0.0004  # [m] coarse ring's inner face behind the chamfer's outer edge
 N_COARSE = 16  # boxes of the coarse ring behind the facets
