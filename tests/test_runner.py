@@ -39,8 +39,10 @@ def test_unknown_and_reserved_parameters_are_rejected():
         make_plan(params=[("quick", "true")])
 
 
-def test_jobs_are_shared_between_notebooks_and_seeds():
+def test_jobs_bound_the_notebooks_at_once_and_each_notebook_may_use_every_core():
     plan = make_plan(jobs=4, only=["01", "02"])
+    assert plan.jobs == 2 and all(p["n_jobs"] == 4 for p in plan.parameters.values())
+    plan = make_plan(jobs=2)
     assert plan.jobs == 2 and all(p["n_jobs"] == 2 for p in plan.parameters.values())
     plan = make_plan(jobs=2, only=["03"], quick=True)
     assert plan.jobs == 1 and plan.parameters["03"] == {"quick": True, "n_jobs": 2}

@@ -8,8 +8,10 @@
   ``results/timings.json`` and refresh the report block of ``README.md``.
 - Quick runs (``--quick``) pass ``quick=True`` (each notebook's reduced budgets) and write
   everything under the git-ignored ``build/quick/``; committed notebooks are never touched.
-- ``--jobs N`` runs up to N notebooks at once and gives each notebook ``n_jobs = N // running``
-  processes for its independent seeds.
+- ``--jobs N`` runs up to N notebooks at once and gives each of them ``n_jobs = N`` processes
+  for its independent seeds and grid rows. While two notebooks run, the operating system shares
+  the cores between their 2N processes; once only the longest is left it has every core to
+  itself (a static ``N // running`` split left a core idle for the last third of a full run).
 - ``-p name value`` overrides a parameter (the value is parsed as YAML: ``3``, ``0.5``,
   ``true``, ``[1, 2]``) in every selected notebook that has it; an unknown name is an error.
 - ``--fresh`` deletes the selected notebooks' caches first, so every stage is recomputed.
@@ -115,9 +117,8 @@ def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int |
                 f"-p {name}: unknown parameter for notebook(s) {', '.join(selected)} "
                 f"(known: {', '.join(sorted(known_names - RESERVED))})")
     running = min(jobs, len(selected))
-    inner = max(1, jobs // running)
     for chosen in per_nb.values():
-        chosen["n_jobs"] = inner
+        chosen["n_jobs"] = jobs
     if build_dir:
         root = Path(build_dir).resolve()
         results_dir, executed_dir, cache_dir = root / "results", root / "notebooks", root / "cache"
