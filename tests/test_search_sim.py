@@ -126,6 +126,26 @@ def test_filtered_noise_matches_the_sensor_model():
     np.testing.assert_allclose(y.std(axis=0), sm.filtered_sensor_noise(), rtol=0.05)
 
 
+def test_random_starts_are_nodes_of_the_search_lattice_and_cover_the_square():
+    step, half = 0.5 * MM, 10 * MM
+    starts = sm.random_starts(np.random.default_rng(3), 5000, half, step)
+    k = starts / step
+    np.testing.assert_allclose(k, np.round(k), atol=1e-9)
+    assert np.all(np.abs(starts) <= half + 1e-12)
+    assert starts.min() == pytest.approx(-half) and starts.max() == pytest.approx(half)
+    assert len(np.unique(np.round(k).astype(int), axis=0)) > 0.9 * 41 * 41  # most of the 41 x 41 nodes
+
+
+def test_map_readings_at_lattice_nodes_are_the_recorded_presses():
+    """On its own nodes the probe returns the recorded wrench (plus only the added noise)."""
+    xy = dm.grid_offsets(2 * MM, 0.5 * MM)
+    wrench = np.random.default_rng(1).normal(size=(len(xy), 6))
+    ds = dm.DirectionDataset.from_samples(wrench, np.column_stack([xy, np.zeros(len(xy))]))
+    probe = sm.MapProbe(ds, 0.5 * MM, np.random.default_rng(0), noise=np.zeros(6))
+    for i in (0, 7, 40, len(xy) - 1):
+        np.testing.assert_allclose(probe(xy[i])[0], wrench[i], atol=1e-12)
+
+
 def test_direct_moves_and_point_seeds():
     assert sm.min_moves(np.array([2.0, -1.0]) * MM, 0.5 * MM) == 6
     assert sm.min_moves(np.array([0.2, 0.0]) * MM, 0.5 * MM) == 1
@@ -140,6 +160,13 @@ def test_config_rules_are_one_line_errors():
         sm.Config.create(fig8_offset_mm=8.0, grid_half_range_mm=5.0)
     with pytest.raises(ParameterError, match="grid_spacing_mm"):
         sm.Config.create(grid_spacing_mm=0.3)
+    with pytest.raises(ParameterError, match="fig8_offset_mm = 6.2 must be a whole number of search steps"):
+        sm.Config.create(fig8_offset_mm=6.2)
+    with pytest.raises(ParameterError, match="search_step_mm = 0.3 must divide grid_half_range_mm"):
+        sm.Config.create(search_step_mm=0.3)
+    with pytest.raises(ParameterError, match="map_half_range_mm = 8.0 must cover the starts"):
+        sm.Config.create(map_half_range_mm=8.0)
+    assert sm.Config.create().grid_spacing_mm == 0.2  # the paper's grid at the full budget
     with pytest.raises(ParameterError, match="seeds"):
         sm.Config.create(seeds=0)
     quick = sm.Config.create(quick=True)

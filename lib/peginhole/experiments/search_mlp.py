@@ -66,8 +66,8 @@ class Config(NotebookConfig):
     """seed of the training collection (its sensor noise); the map collection uses the next one"""
     grid_half_range_mm: float = bounded(10.0, 0.5, 14.0)
     """half width of the square collection grid around the hole centre [mm] (paper: 10)"""
-    grid_spacing_mm: float = bounded(0.5, 0.1, 5.0)
-    """collection grid spacing [mm] (paper: 0.2, i.e. 101 x 101 points; see the budget note)"""
+    grid_spacing_mm: float = bounded(0.2, 0.1, 5.0)
+    """collection grid spacing [mm] (paper: 0.2, i.e. 101 x 101 points)"""
     force_target_n: float = bounded(5.0, 0.5, 40.0)
     """normal contact force the force loop holds during collection and search [N]
     (paper: not stated; the authors' search code holds Fz = 5 N)"""
@@ -98,24 +98,35 @@ class Config(NotebookConfig):
     """random starts per seed for the MLP / spiral / random-walk comparison (issue: >= 100)"""
     compare_max_steps: int = bounded(1500, 10, 100000)
     """cap on moves per search in the comparison (a spiral from 10 mm needs ~1300)"""
-    map_spacing_mm: float = bounded(1.0, 0.1, 5.0)
-    """node spacing of the second, independent collection the comparison's probe reads [mm]"""
+    map_half_range_mm: float = bounded(12.0, 0.5, 14.0)
+    """half width of the second, independent collection the comparison's probe reads [mm]; its
+    nodes are the search lattice (spacing = ``search_step_mm``), pressed with the sensor noise
+    off (the probe adds the sensor's noise at every reading); wider than the starts' ±10 mm
+    because searches wander"""
     slide_check: bool = True
     """also run the four Fig 8 searches with each move executed in contact (deviation 4)"""
     render_gif: bool = True
     """write an animated GIF of one search"""
 
     QUICK: ClassVar[dict[str, Any]] = {"seeds": 1, "grid_half_range_mm": 3.0, "grid_spacing_mm": 0.5,
-                                       "map_spacing_mm": 1.0, "sim_starts": 0, "compare_starts": 8,
+                                       "map_half_range_mm": 4.0, "sim_starts": 0, "compare_starts": 8,
                                        "compare_max_steps": 300, "max_search_steps": 30,
                                        "fig8_offset_mm": 2.5, "slide_check": False}
 
     def check(self) -> None:
-        for name in ("grid_spacing_mm", "map_spacing_mm"):
-            k = self.grid_half_range_mm / getattr(self, name)
+        for name, half in (("grid_spacing_mm", "grid_half_range_mm"), ("search_step_mm", "grid_half_range_mm"),
+                           ("search_step_mm", "map_half_range_mm")):
+            k = getattr(self, half) / getattr(self, name)
             if abs(k - round(k)) > 1e-6:
                 raise ParameterError(f"{name} = {getattr(self, name)!r} must divide "
-                                     f"grid_half_range_mm = {self.grid_half_range_mm!r} into whole steps")
+                                     f"{half} = {getattr(self, half)!r} into whole steps")
+        if self.map_half_range_mm < self.grid_half_range_mm:
+            raise ParameterError(f"map_half_range_mm = {self.map_half_range_mm!r} must cover the starts "
+                                 f"(>= grid_half_range_mm = {self.grid_half_range_mm!r})")
+        k = self.fig8_offset_mm / self.search_step_mm
+        if abs(k - round(k)) > 1e-6:
+            raise ParameterError(f"fig8_offset_mm = {self.fig8_offset_mm!r} must be a whole number of "
+                                 f"search steps (search_step_mm = {self.search_step_mm!r})")
         if self.fig8_offset_mm > self.grid_half_range_mm:
             raise ParameterError(f"fig8_offset_mm = {self.fig8_offset_mm!r} must lie inside the grid "
                                  f"(<= grid_half_range_mm = {self.grid_half_range_mm!r})")
@@ -490,9 +501,14 @@ class MapProbe:
     one at which the peg fell into the hole during that collection (tip more than
     :data:`FELL_DEPTH` below the plate top), else ``drop = 0``.
 
-    It stands in for :class:`SimProbe` only in the many-start strategy comparison, where the 3D
-    simulator would need hours; the notebook checks it against the simulator on common starts.
-    Use a collection *independent* of the classifier's training data.
+    It stands in for :class:`SimProbe` in the many-start strategy comparison, where the 3D
+    simulator would need hours. Built on a noise-free collection whose nodes are the search
+    lattice (spacing = search step, starts on nodes), every reading of a four-direction search
+    is the simulator's own press at that node (a peck search presses afresh after every move)
+    plus the sensor's white noise; what it leaves out is the tare's residual offset (about
+    0.01 N, one per search) and the drift over a search (below 1e-3 N). The notebook checks it
+    against the simulator on common starts. Use a collection *independent* of the classifier's
+    training data.
 
     Args:
         dataset: a :class:`DirectionDataset` on a square grid (e.g. from :func:`collect_dataset`).
@@ -553,9 +569,12 @@ def filtered_sensor_noise() -> np.ndarray:
 STRATEGIES = ("MLP", "spiral", "random walk")
 
 
-def random_starts(rng: np.random.Generator, n: int, half_range: float) -> np.ndarray:
-    """``(n, 2)`` start errors [m] uniform in the square ``±half_range``."""
-    return rng.uniform(-half_range, half_range, (int(n), 2))
+def random_starts(rng: np.random.Generator, n: int, half_range: float, step: float) -> np.ndarray:
+    """``(n, 2)`` start errors [m] uniform over the nodes of the search lattice (spacing
+    ``step`` [m]) in the square ``±half_range`` [m], so that a four-direction search only visits
+    nodes of a collection on that lattice."""
+    k = int(round(half_range / step))
+    return rng.integers(-k, k + 1, (int(n), 2)).astype(float) * step
 
 
 def compare_strategies(seed: int, model, map_data: dm.DirectionDataset, map_spacing: float, starts: np.ndarray,
@@ -659,8 +678,9 @@ def collect(run, cfg: Config) -> tuple[dict, dict]:
     half = cfg.grid_half_range_mm * MM
     train = fn(cfg.collection_seed, half, cfg.grid_spacing_mm * MM, cfg.press(), cfg.env_kwargs(),
                n_jobs=cfg.n_jobs)
-    probe_map = fn(cfg.collection_seed + 1, half, cfg.map_spacing_mm * MM, cfg.press(), cfg.env_kwargs(),
-                   n_jobs=cfg.n_jobs)
+    # the map: the search lattice, noise off (the probe adds the sensor noise at each reading)
+    probe_map = fn(cfg.collection_seed + 1, cfg.map_half_range_mm * MM, cfg.search_step_mm * MM, cfg.press(),
+                   {**cfg.env_kwargs(), "ft_noise": False}, n_jobs=cfg.n_jobs)
     for name, part in (("dataset", train), ("map", probe_map)):
         for ext in ("npz", "csv"):
             part["dataset"].save(run.data_path(f"01_search_mlp_{name}.{ext}"))
@@ -679,15 +699,15 @@ def run_seed(seed: int, dataset: dm.DirectionDataset, map_data: dm.DirectionData
     metrics = dm.evaluate(model, dataset, split="test")
     field_ = dm.direction_field(model, dataset, cfg.grid_spacing_mm * MM)
     half = cfg.grid_half_range_mm * MM
-    sim_start = np.vstack([cfg.fig8_starts, random_starts(rng, cfg.sim_starts, half)])
     step = cfg.search_step_mm * MM
+    sim_start = np.vstack([cfg.fig8_starts, random_starts(rng, cfg.sim_starts, half, step)])
     searches = sim_searches(seed, model, sim_start, press=cfg.press(), env_kwargs=cfg.env_kwargs(),
                             step=step, max_steps=cfg.max_search_steps)
-    starts = random_starts(rng, cfg.compare_starts, half)
-    comparison = compare_strategies(seed, model, map_data, cfg.map_spacing_mm * MM, starts, step=step,
+    starts = random_starts(rng, cfg.compare_starts, half, step)
+    comparison = compare_strategies(seed, model, map_data, step, starts, step=step,
                                     max_steps=cfg.compare_max_steps)
     # the map probe from the 3D simulator's own starts, MLP only, to check it against the simulator
-    check = compare_strategies(seed, model, map_data, cfg.map_spacing_mm * MM, sim_start, step=step,
+    check = compare_strategies(seed, model, map_data, step, sim_start, step=step,
                                max_steps=cfg.max_search_steps, progress=False)["MLP"]
     return {"seed": seed, "model": model, "metrics": metrics, "field": field_, "sim_starts": sim_start,
             "searches": searches, "starts": starts, "comparison": comparison, "map_check": check}
@@ -880,6 +900,28 @@ def map_check_rows(results: list[dict]) -> list[dict]:
             {"probe": "same outcome", "starts": int(sim_ok.size), "success": float(np.mean(sim_ok == map_ok)),
              "mean steps of successes": float(np.mean(np.abs(sim_steps[both] - map_steps[both])))
              if both.any() else float("nan")}]
+
+
+def map_reading_residuals(results: list[dict], map_data: dm.DirectionDataset, step: float,
+                          ring: float = 2.0 * MM) -> dict:
+    """Live readings of the 3D-simulator searches against the map's node at the same commanded
+    position (flat plate only: more than ``ring`` [m] from the hole centre, where the reading is
+    a settled press), pooled over seeds.
+
+    Returns ``readings`` (count), ``rms`` ``(6,)`` of live - map [N, N m], and ``noise`` ``(6,)``,
+    the sensor's filtered white noise the probe adds (what the residual would be if the map
+    were the live press exactly).
+    """
+    probe = MapProbe(map_data, step, np.random.default_rng(0), noise=np.zeros(6))
+    diffs = []
+    for r in results:
+        for s in r["searches"]:
+            for xy, w in zip(s.trajectory, s.wrenches):
+                if np.hypot(*xy) > ring:
+                    diffs.append(np.asarray(w) - probe(np.asarray(xy))[0])
+    d = np.array(diffs).reshape(-1, 6)
+    return {"readings": len(d), "rms": np.sqrt(np.mean(d ** 2, axis=0)) if len(d) else np.full(6, np.nan),
+            "noise": filtered_sensor_noise()}
 
 
 def comparison_figure(results: list[dict], cfg: Config):
