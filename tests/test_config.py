@@ -68,3 +68,28 @@ def test_check_range_open_bounds():
         check_range("x", -1, lo=0)
     with pytest.raises(ParameterError, match=r"allowed <= 1"):
         check_range("x", 2, hi=1)
+
+
+NOTEBOOK_CONFIGS = {"01": "peginhole.experiments.search_mlp:Config",
+                    "02": "peginhole.experiments.fuzzy_q_insert:Config",
+                    "03": "peginhole.config:NotebookConfig",
+                    "04": "peginhole.experiments.passive_compliance:Config"}
+
+
+@pytest.mark.parametrize("key", sorted(NOTEBOOK_CONFIGS))
+def test_parameters_cell_mirrors_the_config_field_for_field(key):
+    """Every config field is a literal in the notebook's parameters cell, with the config's
+    default, so ``-p NAME VALUE`` can set any of them and the cell documents the run."""
+    import dataclasses
+    import importlib
+
+    from peginhole.runner import discover, notebook_parameters
+
+    module, name = NOTEBOOK_CONFIGS[key].split(":")
+    cls = getattr(importlib.import_module(module), name)
+    cell = notebook_parameters(discover()[key])
+    fields = [f.name for f in dataclasses.fields(cls)]
+    assert list(cell) == fields, f"notebook {key}: parameters cell {list(cell)} != config fields {fields}"
+    defaults = cls()
+    for f in fields:
+        assert eval(cell[f]) == getattr(defaults, f), f"notebook {key}: {f} = {cell[f]} differs from the config"

@@ -64,7 +64,7 @@ class Config(NotebookConfig):
 
     seeds: int = bounded(5, 1, 50)
     """independent learning seeds (0, 1, ..., seeds-1); every mean and CI is over these"""
-    episodes: int = bounded(60, 4, 2000)
+    episodes: int = bounded(160, 4, 2000)
     """FQL training episodes per seed (paper: converged after ~160)"""
     k_max: int = bounded(50, 5, 500)
     """maximum assembly steps per episode (paper: 50)"""
