@@ -93,3 +93,12 @@ def test_parameters_cell_mirrors_the_config_field_for_field(key):
     defaults = cls()
     for f in fields:
         assert eval(cell[f]) == getattr(defaults, f), f"notebook {key}: {f} = {cell[f]} differs from the config"
+
+
+def test_result_dict_leaves_out_exactly_the_run_settings():
+    from peginhole.config import RUN_SETTINGS
+
+    cfg = Demo.create(n_jobs=2, out_dir="/tmp/x", cache_dir="/tmp/y", seeds=3)
+    full, result = cfg.as_dict(), cfg.result_dict()
+    assert set(full) - set(result) == set(RUN_SETTINGS)
+    assert result["seeds"] == 3 and result["quick"] is False

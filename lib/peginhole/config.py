@@ -106,6 +106,11 @@ def _coerce(name: str, value: Any, annotation: Any) -> Any:
     return value
 
 
+RUN_SETTINGS = ("n_jobs", "out_dir", "cache_dir")
+"""Config fields that choose where a run writes and how many processes it uses, never what it
+computes: the runner sets them, and they are left out of cache keys and of the ledger."""
+
+
 @dataclass
 class NotebookConfig:
     """Parameters every notebook shares. Subclasses add their own, one docstring each."""
@@ -159,6 +164,11 @@ class NotebookConfig:
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
+
+    def result_dict(self) -> dict[str, Any]:
+        """The fields that decide what a run computes: :meth:`as_dict` without
+        :data:`RUN_SETTINGS` (cache keys and the ledger's record of a run use this)."""
+        return {k: v for k, v in self.as_dict().items() if k not in RUN_SETTINGS}
 
     def describe(self) -> str:
         """A one-line summary of the budget, for the notebook's log."""

@@ -339,7 +339,6 @@ def render_report(merged: dict[str, Any], title: str = "Replication report",
     if merged["runs"]:
         lines += ["## Runs", ""]
         for nb, params in sorted(merged["runs"].items()):
-            shown = {k: v for k, v in params.items() if k not in ("out_dir", "cache_dir")}
-            lines.append(f"- `{nb}`: " + ", ".join(f"{k}={v}" for k, v in shown.items()))
+            lines.append(f"- `{nb}`: " + ", ".join(f"{k}={v}" for k, v in params.items()))
         lines.append("")
     return "\n".join(lines)

@@ -51,8 +51,7 @@ class Run:
                 if old.is_dir() and old != self.cache_dir:
                     shutil.rmtree(old, ignore_errors=True)
         self.memory = joblib.Memory(self.cache_dir, verbose=0)
-        params = {k: v for k, v in cfg.as_dict().items() if k not in ("out_dir", "cache_dir", "n_jobs")}
-        self.ledger = Ledger(notebook, self.results_dir, params=_jsonable(params))
+        self.ledger = Ledger(notebook, self.results_dir, params=_jsonable(cfg.result_dict()))
         # a fresh run of a notebook replaces its previous measurements
         self.ledger.save()
 

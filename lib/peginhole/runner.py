@@ -33,10 +33,11 @@ from typing import Any
 import yaml
 
 from peginhole import ledger, paths
+from peginhole.config import RUN_SETTINGS
 
 README_START = "<!-- report:start -->"
 README_END = "<!-- report:end -->"
-RESERVED = {"quick", "n_jobs", "out_dir", "cache_dir"}
+RESERVED = {"quick", *RUN_SETTINGS}
 
 
 class RunnerError(RuntimeError):

@@ -836,6 +836,33 @@ def moments_about_tip(wrench: np.ndarray, lever: float) -> np.ndarray:
     return np.column_stack([w[:, 3] - lever * w[:, 1], w[:, 4] + lever * w[:, 0]])
 
 
+def contact_load_share(offsets: np.ndarray, *, press: PressSettings, env_kwargs: dict) -> list[dict]:
+    """How the plate carries a settled press: for each offset [m] (sensor noise off), the share
+    of the normal force on the most loaded contact point, the touching points (distance <= 0),
+    and where the load sits relative to the tip centre (force-weighted centroid [mm], its
+    distance from the peg axis, and the cosine between it and the offset: +1 = on the far side
+    from the hole, as an evenly loaded crescent would be)."""
+    env = make_env(**{**env_kwargs, "ft_noise": False})
+    try:
+        loop = ForceLoop(env, press)
+        rows = []
+        for off in np.atleast_2d(np.asarray(offsets, float)):
+            loop.touch_down(off, seed=0)
+            tip = env.sim.peg_tips()[0]
+            cps = [c for c in env.sim.contacts() if c[3] <= 0.0]
+            fn = np.array([c[2] for c in cps])
+            xy = np.array([c[0][:2] - tip[:2] for c in cps]).reshape(-1, 2)
+            cen = (fn @ xy) / fn.sum() if fn.sum() > 0 else np.full(2, np.nan)
+            rows.append({"offset [mm]": f"({off[0] / MM:+.1f}, {off[1] / MM:+.1f})", "touching points": len(cps),
+                         "largest point's share": float(fn.max() / fn.sum()) if fn.sum() > 0 else float("nan"),
+                         "centroid [mm]": f"({cen[0] / MM:+.1f}, {cen[1] / MM:+.1f})",
+                         "centroid radius [mm]": float(np.hypot(*cen) / MM),
+                         "cos(centroid, offset)": float(cen @ off / (np.linalg.norm(cen) * np.linalg.norm(off)))})
+        return rows
+    finally:
+        env.close()
+
+
 QUADRANTS = ("(+,+)", "(-,+)", "(-,-)", "(+,-)")
 
 
