@@ -551,8 +551,8 @@ claims:
       "the algorithm rapidly converged after 160 episodes". Threshold 1.5 x 160 (see header).
       Convergence episode: the first episode after which a moving average of assembly steps
       stays within a band of its final value; the notebook states the window and band.
-      The notebook trains 60 episodes per seed (budget), so a value of 60 means "not
-      converged within the budget" rather than convergence at 60.
+      The notebook trains 160 episodes per seed, so a value of 160 means "not converged
+      within the training" rather than convergence at 160.
   - id: p1.fig10.steps_reduction
     notebook: "02"
     source: "Fig. 10 / Section IV-B"
