@@ -174,3 +174,19 @@ def test_config_rules_are_one_line_errors():
     assert sm.Config.create(quick=True, seeds=3).seeds == 3
     starts = sm.Config.create().fig8_starts
     assert np.all(np.sign(starts) == [[-1, 1], [1, 1], [-1, -1], [1, -1]])
+
+
+def test_map_reading_residuals_compare_flat_plate_readings_only():
+    from types import SimpleNamespace
+
+    xy = dm.grid_offsets(4 * MM, 0.5 * MM)
+    wrench = np.random.default_rng(2).normal(size=(len(xy), 6))
+    ds = dm.DirectionDataset.from_samples(wrench, np.column_stack([xy, np.zeros(len(xy))]))
+    node = {tuple(np.round(p / MM, 3)): w for p, w in zip(xy, wrench)}
+    traj = [np.array([3.0, 3.0]) * MM, np.array([3.0, 2.5]) * MM, np.array([0.5, 0.0]) * MM]
+    live = [node[(3.0, 3.0)] + 0.1, node[(3.0, 2.5)] - 0.1, node[(0.5, 0.0)] + 50.0]  # last: near the hole
+    search = SimpleNamespace(trajectory=traj, wrenches=live, drops=[0.0, 0.0, 3.2 * MM])
+    res = sm.map_reading_residuals([{"searches": [search]}], ds, 0.5 * MM)
+    assert res["readings"] == 2
+    np.testing.assert_allclose(res["median"], 0.1, atol=1e-9)
+    assert res["noise"].shape == (6,)

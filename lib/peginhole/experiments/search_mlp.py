@@ -930,25 +930,29 @@ def map_check_rows(results: list[dict]) -> list[dict]:
 
 
 def map_reading_residuals(results: list[dict], map_data: dm.DirectionDataset, step: float,
-                          ring: float = 2.0 * MM) -> dict:
+                          ring: float = 2.0 * MM, level: float = 0.2 * MM) -> dict:
     """Live readings of the 3D-simulator searches against the map's node at the same commanded
-    position (flat plate only: more than ``ring`` [m] from the hole centre, where the reading is
-    a settled press), pooled over seeds.
+    position, pooled over seeds, on the flat plate only (as in :func:`force_regulated`: more than
+    ``ring`` [m] from the hole centre, tip within ``level`` [m] of its start height; elsewhere the
+    peg may hang in the hole's mouth while the commanded position runs away, which no press of
+    the map reproduces).
 
-    Returns ``readings`` (count), ``rms`` ``(6,)`` of live - map [N, N m], and ``noise`` ``(6,)``,
-    the sensor's filtered white noise the probe adds (what the residual would be if the map
-    were the live press exactly).
+    Returns ``readings`` (count), ``median`` and ``p95`` ``(6,)`` of |live - map| [N, N m], and
+    ``noise`` ``(6,)``, the std of the sensor's filtered white noise (a live reading and the
+    noise-free map node would differ by about ``0.67 * noise`` in the median if the map were
+    the live press exactly).
     """
     probe = MapProbe(map_data, step, np.random.default_rng(0), noise=np.zeros(6))
     diffs = []
     for r in results:
         for s in r["searches"]:
-            for xy, w in zip(s.trajectory, s.wrenches):
-                if np.hypot(*xy) > ring:
+            for xy, w, drop in zip(s.trajectory, s.wrenches, s.drops):
+                if np.hypot(*xy) > ring and abs(drop) < level:
                     diffs.append(np.asarray(w) - probe(np.asarray(xy))[0])
-    d = np.array(diffs).reshape(-1, 6)
-    return {"readings": len(d), "rms": np.sqrt(np.mean(d ** 2, axis=0)) if len(d) else np.full(6, np.nan),
-            "noise": filtered_sensor_noise()}
+    d = np.abs(np.array(diffs).reshape(-1, 6))
+    empty = np.full(6, np.nan)
+    return {"readings": len(d), "median": np.median(d, axis=0) if len(d) else empty,
+            "p95": np.percentile(d, 95, axis=0) if len(d) else empty, "noise": filtered_sensor_noise()}
 
 
 def comparison_figure(results: list[dict], cfg: Config):

@@ -18,6 +18,7 @@ boundary to the engine (one engine length unit = 0.1 m).
 
 from __future__ import annotations
 
+import functools
 import math
 import tempfile
 import xml.etree.ElementTree as ET
@@ -161,7 +162,10 @@ class PandaKinematics:
     def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         p, R, axes, pts = self.forward(q)
         J = np.empty((6, N_ARM))
-        J[:3] = np.cross(axes, p - pts).T  # one vectorised call for all joints
+        r = p - pts  # axis x lever for all joints at once (np.cross costs ~5x more here)
+        J[0] = axes[:, 1] * r[:, 2] - axes[:, 2] * r[:, 1]
+        J[1] = axes[:, 2] * r[:, 0] - axes[:, 0] * r[:, 2]
+        J[2] = axes[:, 0] * r[:, 1] - axes[:, 1] * r[:, 0]
         J[3:] = axes.T
         return p, R, J
 
@@ -342,6 +346,13 @@ class InsertionSim:
 
         self.bc = bullet_client.BulletClient(connection_mode=pb.DIRECT)
         bc = self.bc
+        # the calls of the per-step hot path, bound once (BulletClient builds a partial per call)
+        cid = bc._client
+        self._step, self._joint_states, self._joint_state, self._link_state, self._quat_matrix, \
+            self._contact_points, self._motor_array = (
+                functools.partial(f, physicsClientId=cid) for f in (
+                    pb.stepSimulation, pb.getJointStates, pb.getJointState, pb.getLinkState,
+                    pb.getMatrixFromQuaternion, pb.getContactPoints, pb.setJointMotorControlArray))
         bc.setPhysicsEngineParameter(fixedTimeStep=spec.physics_dt, numSolverIterations=spec.solver_iterations,
                                      numSubSteps=0, deterministicOverlappingPairs=1)
         bc.setGravity(0, 0, -units.engine_gravity())
@@ -382,13 +393,13 @@ class InsertionSim:
             self.bc.resetJointState(self.robot, j, float(q[j]), 0.0)
 
     def joint_positions(self) -> np.ndarray:
-        return np.array([s[0] for s in self.bc.getJointStates(self.robot, self._joints)])
+        return np.array([s[0] for s in self._joint_states(self.robot, self._joints)])
 
     def tcp_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Measured TCP position [m] and rotation matrix in the base frame."""
-        ls = self.bc.getLinkState(self.robot, self.TCP_LINK, computeForwardKinematics=True)
+        ls = self._link_state(self.robot, self.TCP_LINK, computeForwardKinematics=True)
         pos = units.from_engine_length(ls[4])
-        R = np.array(self.bc.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        R = np.array(self._quat_matrix(ls[5])).reshape(3, 3)
         return pos, R
 
     def peg_tips(self, pos: np.ndarray | None = None, R: np.ndarray | None = None) -> np.ndarray:
@@ -401,7 +412,7 @@ class InsertionSim:
     def sensor_origin(self) -> np.ndarray:
         """Position [m] of the F/T sensor origin (the flange) in the base frame."""
         # index 4 is the URDF link frame (the sensor joint's frame), not the link's COM
-        ls = self.bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=True)
+        ls = self._link_state(self.robot, self.TOOL_LINK, computeForwardKinematics=True)
         return units.from_engine_length(ls[4])
 
     def hole_centres(self) -> np.ndarray:
@@ -417,10 +428,9 @@ class InsertionSim:
     # ------------------------------------------------------------------ sensing
     def _true_external_wrench(self) -> np.ndarray:
         """External wrench on the tool at the sensor origin, base frame [N, Nm], weight removed."""
-        bc = self.bc
-        reaction = bc.getJointState(self.robot, self.SENSOR_JOINT)[2]
-        R = np.array(bc.getMatrixFromQuaternion(
-            bc.getLinkState(self.robot, self.TOOL_LINK, computeForwardKinematics=False)[5])).reshape(3, 3)
+        reaction = self._joint_state(self.robot, self.SENSOR_JOINT)[2]
+        R = np.array(self._quat_matrix(
+            self._link_state(self.robot, self.TOOL_LINK, computeForwardKinematics=False)[5])).reshape(3, 3)
         s = units.LENGTH_SCALE
         # pybullet reports, in the tool link's inertial (COM) frame, the wrench the flange exerts
         # on the tool link about that link's COM c_t (checked: a hanging tool reads its weight
@@ -451,11 +461,8 @@ class InsertionSim:
         return f
 
     def _penetration(self) -> float:
-        d = 0.0
-        for c in self.bc.getContactPoints(self.robot, self.plate):
-            if -c[8] > d:
-                d = -c[8]
-        return float(units.from_engine_length(d))
+        d = min((c[8] for c in self._contact_points(self.robot, self.plate)), default=0.0)
+        return float(units.from_engine_length(-d)) if d < 0.0 else 0.0
 
     # ------------------------------------------------------------------ episode control
     def reset(self, pos: np.ndarray, rot: np.ndarray, settle_steps: int = 20) -> None:
@@ -482,7 +489,7 @@ class InsertionSim:
         raws = []
         for i in range(settle_steps):
             self._servo_substep(q, np.zeros(N_ARM))
-            self.bc.stepSimulation()
+            self._step()
             self.true_wrench = self._true_external_wrench()
             raw = self.sensor.raw(self.true_wrench)
             if i >= settle_steps - self.sensor.spec.tare_samples:
@@ -540,13 +547,13 @@ class InsertionSim:
         (per-joint gains on the strongly coupled Panda were not). Its stiffness is M w^2 in
         joint space, i.e. the TCP's operational-space inertia times w^2 in Cartesian space.
         """
-        st = self.bc.getJointStates(self.robot, self._joints)
+        st = self._joint_states(self.robot, self._joints)
         q = np.array([s_[0] for s_ in st])
         qd = np.array([s_[1] for s_ in st])
         w, z = self.spec.servo_bandwidth, self.spec.servo_damping
         tau = self._g + self._M @ (w * w * (q_d - q) + 2.0 * z * w * (qd_d - qd))
         tau = np.clip(tau, -self.max_force, self.max_force)
-        self.bc.setJointMotorControlArray(self.robot, self._joints, pb.TORQUE_CONTROL, forces=tau.tolist())
+        self._motor_array(self.robot, self._joints, pb.TORQUE_CONTROL, forces=tau.tolist())
 
     def move(self, q_target: np.ndarray, substeps: int) -> None:
         """Servo to ``q_target`` over ``substeps`` physics steps (linear joint interpolation,
@@ -557,10 +564,10 @@ class InsertionSim:
         # the spring and make the force loop's gain depend on the commanded speed
         qd = np.zeros(N_ARM)
         self._servo_model(self.joint_positions())
-        bc = self.bc
+        step = self._step
         for k in range(1, substeps + 1):
             self._servo_substep(q0 + (k / substeps) * (q1 - q0), qd)
-            bc.stepSimulation()
+            step()
             self.true_wrench = self._true_external_wrench()
             self.sensor.update(self.true_wrench)
             pen = self._penetration()
