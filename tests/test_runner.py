@@ -141,3 +141,21 @@ def test_cache_lives_under_the_source_digest_and_older_ones_are_removed(tmp_path
     run = Run("01_search_mlp", cfg)
     assert run.cache_dir == tmp_path / "cache" / "01_search_mlp" / paths.source_digest()
     assert not stale.exists()
+
+
+def test_readme_block_shows_each_notebook_and_the_whole_collection(tmp_path):
+    import json
+
+    from peginhole.runner import README_END, README_START, update_readme
+
+    (tmp_path / "timings.json").write_text(json.dumps(
+        {"01_a": 120.0, "02_b": 60.0, "_machine": "2 cores", "_collection": {"seconds": 150.0, "jobs": 2}}))
+    (tmp_path / "REPORT.md").write_text("# Report\n\nbody line\n\n## p1: x\n\n![f](figures/a.png)\n")
+    readme = tmp_path / "README.md"
+    readme.write_text(f"intro\n{README_START}\nold\n{README_END}\ntail\n")
+    update_readme(readme, tmp_path)
+    text = readme.read_text()
+    assert "| `01_a` | 2.0 min |" in text and "| `02_b` | 1.0 min |" in text
+    assert "**2.5 min** wall" in text and "2 notebooks at a time" in text
+    assert "old" not in text and text.startswith("intro\n") and text.endswith("tail\n")
+    assert "](results/figures/a.png)" in text and "### p1: x" in text

@@ -176,6 +176,7 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
     print(f"peginhole: running {len(tasks)} notebook(s) "
           f"({'quick' if plan.quick else 'full'} budgets, {plan.jobs} at a time) "
           f"-> {plan.results_dir}", flush=True)
+    t_start = time.perf_counter()
     if plan.jobs == 1:
         outcomes = [_execute(*t, log) for t in tasks]
     else:
@@ -195,6 +196,10 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
                   file=sys.stderr, flush=True)
     claims_json, report = ledger.write_report(
         plan.results_dir, title="Replication report" + (" (quick budgets)" if plan.quick else ""))
+    wall = time.perf_counter() - t_start
+    print(f"peginhole: {len(tasks)} notebook(s) in {wall:.0f} s wall ({plan.jobs} at a time)", flush=True)
+    if not failed and set(plan.notebooks) == set(discover()):
+        timings["_collection"] = {"seconds": round(wall, 1), "jobs": plan.jobs}  # the whole collection
     _write_timings(plan.results_dir, timings)
     print(f"peginhole: wrote {claims_json} and {report}", flush=True)
     if plan.in_place and not failed:
@@ -207,8 +212,9 @@ def _read_timings(results_dir: Path) -> dict[str, Any]:
     return json.loads(path.read_text()) if path.exists() else {}
 
 
-def _write_timings(results_dir: Path, timings: dict[str, float]) -> None:
-    """Wall-clock seconds per notebook of the latest run (merged with earlier runs)."""
+def _write_timings(results_dir: Path, timings: dict[str, Any]) -> None:
+    """Wall-clock seconds per notebook of the latest run (merged with earlier runs), and of the
+    latest run of the whole collection (``_collection``)."""
     path = results_dir / "timings.json"
     old = _read_timings(results_dir)
     old.update(timings)
@@ -229,6 +235,11 @@ def update_readme(readme: Path, results_dir: Path) -> None:
              "| notebook | full run |", "|---|---|"]
     for nb in sorted(k for k in timings if not k.startswith("_")):
         lines.append(f"| `{nb}` | {timings[nb] / 60:.1f} min |")
+    whole = timings.get("_collection")
+    if whole:
+        lines += ["", f"The whole collection, {whole['jobs']} notebooks at a time sharing the cores: "
+                  f"**{whole['seconds'] / 60:.1f} min** wall (a notebook's time above is measured while it shared "
+                  "the cores with another)."]
     report = (results_dir / "REPORT.md").read_text(encoding="utf-8")
     body = report.split("\n", 2)[2] if report.startswith("# ") else report
     body = re.sub(r"\]\((figures/)", r"](results/\1", body)

@@ -104,7 +104,7 @@ class Config(NotebookConfig):
     off (the probe adds the sensor's noise at every reading); wider than the starts' ±10 mm
     because searches wander"""
     slide_check: bool = True
-    """also run the four Fig 8 searches with each move executed in contact (deviation 4)"""
+    """also run the four Fig 8 searches with each move executed in contact (deviation 3)"""
     render_gif: bool = True
     """write an animated GIF of one search"""
 
