@@ -105,11 +105,21 @@ def test_scripted_descent_succeeds_when_aligned():
     ({"control_dt": 0.0085}, "control_dt"),
     ({"max_steps": 0}, "max_steps"),
     ({"render_mode": "human"}, "render_mode"),
+    ({"physics_dt": 0.01}, "physics_dt"),
+    ({"physics_dt": 0.003}, "control_dt"),  # 8 ms is not a whole number of 3 ms steps
 ])
 def test_bad_arguments_raise_one_line_errors(kw, name):
     with pytest.raises(ParameterError) as err:
         InsertEnv(**kw)
     assert name in str(err.value) and "\n" not in str(err.value)
+
+
+def test_physics_dt_sets_the_substeps_per_control_step():
+    e = InsertEnv(ft_noise=False, hole_depth_mm=10.0, physics_dt=0.002)
+    try:
+        assert e.substeps == 4 and e.sim.spec.physics_dt == 0.002
+    finally:
+        e.close()
 
 
 def test_two_pegs_and_camera():

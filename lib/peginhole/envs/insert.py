@@ -47,7 +47,7 @@ class InsertEnv(gym.Env):
     ``[rx, ry, rz] * max_rotation_deg`` [deg] about the TCP. Inputs beyond ±1 are clipped.
     The commanded pose is kept inside a workspace box (±35 mm laterally around the hole
     axis, at most 50 mm above the plate, tilt ≤ 15°). The increment is executed by the arm's
-    position loop over the ``control_dt / 0.001`` physics substeps of one control step (joint
+    position loop over the ``control_dt / physics_dt`` physics substeps of one control step (joint
     targets interpolated linearly). :meth:`step_pose` takes the same increment in SI (m, rad).
 
     ## Observation Space
@@ -92,7 +92,9 @@ class InsertEnv(gym.Env):
     init_offset_mm=0.0, init_tilt_deg=0.0, init_height_mm=1.0, ft_noise=True, max_steps=200,
     control_dt=0.008, max_translation_mm=1.0, max_rotation_deg=0.5, force_limit_n=80.0,
     torque_limit_nm=5.0, terminate_on_unsafe=True, friction=0.5, allow_interference=False,
-    render_mode=None, sensor=None, sim_spec=None, hole_facets=48)``; ``sensor`` takes an
+    render_mode=None, sensor=None, sim_spec=None, hole_facets=48, physics_dt=0.001)``;
+    ``physics_dt`` [s] is the physics step (``control_dt`` must be a whole multiple of it; the
+    default and its evidence are in ``docs/sim3d.md``). ``sensor`` takes an
     :class:`~peginhole.sim.ft_sensor.FTSensorSpec`, ``sim_spec`` a
     :class:`~peginhole.sim.arm3d.SimSpec` (physics step, solver cap, servo, friction). A negative ``clearance_mm`` (peg larger than the hole) raises unless
     ``allow_interference=True``. ``goal_depth_mm=None`` means ``hole_depth_mm − 2``.
@@ -112,7 +114,8 @@ class InsertEnv(gym.Env):
                  force_limit_n: float = 80.0, torque_limit_nm: float = 5.0, terminate_on_unsafe: bool = True,
                  friction: float = arm3d.FRICTION_AL_AL, allow_interference: bool = False,
                  render_mode: str | None = None, sensor: FTSensorSpec | None = None,
-                 sim_spec: SimSpec | None = None, hole_facets: int = 48):
+                 sim_spec: SimSpec | None = None, hole_facets: int = 48,
+                 physics_dt: float = arm3d.PHYSICS_DT):
         if render_mode not in (None, "rgb_array"):
             raise ParameterError(f"render_mode = {render_mode!r} is not allowed: choose None or 'rgb_array'")
         if not isinstance(max_steps, (int, np.integer)) or isinstance(max_steps, bool) or max_steps < 1:
@@ -124,9 +127,12 @@ class InsertEnv(gym.Env):
         check_range("max_rotation_deg", max_rotation_deg, 1e-4, 5.0)
         check_range("force_limit_n", force_limit_n, 1e-3, None)
         check_range("torque_limit_nm", torque_limit_nm, 1e-4, None)
-        spec = sim_spec or SimSpec(friction=friction)
+        check_range("physics_dt", physics_dt, 1e-4, 5e-3)
+        spec = sim_spec or SimSpec(friction=friction, physics_dt=float(physics_dt))
         if sim_spec is not None and friction != arm3d.FRICTION_AL_AL:
             raise ParameterError("pass friction inside sim_spec when sim_spec is given")
+        if sim_spec is not None and physics_dt != arm3d.PHYSICS_DT:
+            raise ParameterError("pass physics_dt inside sim_spec when sim_spec is given")
         substeps = control_dt / spec.physics_dt
         if not (0.001 <= control_dt <= 0.1) or abs(substeps - round(substeps)) > 1e-9:
             raise ParameterError(f"control_dt = {control_dt!r} must be a multiple of physics_dt = "

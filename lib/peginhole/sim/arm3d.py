@@ -42,6 +42,7 @@ SENSOR_THICKNESS = 0.030  # [m] flange to the sensor's tool side (Mini45 15.7 mm
 HOLDER_THICKNESS = 0.010  # [m] tool plate between sensor and peg(s)
 SENSOR_TOOL_MASS = 0.05  # [kg] tool-side half of the sensor
 FRICTION_AL_AL = 0.5  # [-] Coulomb friction, aluminium on aluminium (see docs/sim3d.md)
+PHYSICS_DT = 1e-3  # [s] default physics step (evidence for the choice in docs/sim3d.md)
 HOME_Q = (0.0, 0.15, 0.0, -2.25, 0.0, 2.4, 0.0)  # [rad] posture near the hole
 N_ARM = 7
 
@@ -50,7 +51,7 @@ N_ARM = 7
 class SimSpec:
     """Numerical and servo settings of the simulator (SI)."""
 
-    physics_dt: float = 1e-3  # [s] 1 kHz: coarser steps let a tight fit's wall penetrate
+    physics_dt: float = PHYSICS_DT  # [s] physics step (docs/sim3d.md: physics step)
     solver_iterations: int = 500  # cap; the solver stops early at its residual threshold (about
     # 100 iterations per step deep in a tight hole). A wedged oversized peg needs the cap: at
     # 300 a compliant 40 N push forced one 0.15 mm into the wall, at 500 it held (docs/sim3d.md)
