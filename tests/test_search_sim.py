@@ -38,6 +38,40 @@ def test_moment_about_the_tip_points_away_from_the_hole_in_every_quadrant(quiet_
         assert cos > 0.3, f"quadrant {q}: moment direction {v} is not along the offset (cos {cos:.2f})"
 
 
+FLAT_PRESS_OFFSETS_MM = [(5, 5), (-5, 5), (-5, -5), (5, -5), (7, 0), (0, 7), (-7, 0), (0, -7)]
+
+
+@pytest.mark.parametrize("offset_mm", FLAT_PRESS_OFFSETS_MM)
+def test_a_flat_press_carries_the_support_geometry(quiet_env, offset_mm):
+    """A flat press at 5 N beside the hole (noise off), in every quadrant and on the axes: the
+    plate carries the peg on the crescent of its face outside the hole, so the moment about
+    the tip, (-My, Mx), points along the offset (cosine >= 0.8). With a rigid plate top the
+    servo's z-tilt coupling decided this moment instead (docs/sim3d.md, flat presses)."""
+    loop = sm.ForceLoop(quiet_env)
+    off = np.array(offset_mm, float) * MM
+    info = loop.touch_down(off, seed=0)
+    assert loop.settled and abs(info["wrench"][2] - loop.press.force_target) <= loop.press.force_band
+    w = info["wrench_tcp"]
+    v = np.array([-w[4], w[3]])
+    cos = v @ off / (np.linalg.norm(v) * np.linalg.norm(off))
+    assert cos >= 0.8, f"offset {offset_mm} mm: moment direction {v} (cos {cos:.2f})"
+    assert info["max_top_penetration_mm"] < 0.05  # the top gives way by tens of µm at most
+
+
+def test_mean_moment_signs_over_each_quadrant_point_towards_the_hole():
+    """With the sensor noise off, over the whole ±10 mm grid (2 mm spacing here, to keep the
+    test short; the notebook's grid is 0.2 mm) minus the points where the peg lies fully inside
+    the hole, the mean moment about the tip in each open quadrant has the signs of a support on
+    the far side from the hole: Mx ~ +Py, My ~ -Px."""
+    out = sm.collect_dataset(0, 10 * MM, 2 * MM, sm.PressSettings(), {"ft_noise": False}, progress=False)
+    ds = out["dataset"]
+    inside = np.hypot(ds.column("Px"), ds.column("Py")) <= 0.5 * 1.0 * MM  # peg within the 1 mm clearance
+    rows = sm.quadrant_moment_table(ds.subset(np.flatnonzero(~inside)))
+    assert [r["samples"] for r in rows] == [25] * 4
+    for r in rows:
+        assert r["tip signs match"], r
+
+
 def test_a_press_does_not_depend_on_the_previous_press(quiet_env):
     """Resetting near the plate must not inherit Bullet's cached contacts: the same grid point
     gives a bit-identical reading whatever was pressed before it (and so whatever the split of

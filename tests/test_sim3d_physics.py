@@ -135,12 +135,14 @@ def test_moments_carry_the_offset_direction():
     env = make(clearance_mm=1.0)
     try:
         flat = audit.offset_information(env, offset_mm=2.5, n_dirs=8, steps=50)
-        chamfer = audit.offset_information(env, offset_mm=1.5, n_dirs=8, steps=50)
+        chamfer = audit.offset_information(env, offset_mm=1.0, n_dirs=8, steps=50)
     finally:
         env.close()
     # partial overlap: the plate holds the peg on the far side -> moment along the offset
-    assert flat["mean_cos"] > 0.5 and flat["sign_flips"] == 0, flat
-    # on the chamfer the cone pushes the peg back: consistent, with the opposite sign
+    assert flat["mean_cos"] > 0.8 and flat["sign_flips"] == 0, flat
+    # the peg's rim on the chamfer's rigid cone (0.5 mm down): the cone pushes the peg back
+    # towards the hole, and that lateral force times the lever to the sensor dominates the
+    # moment: consistent, with the opposite sign
     assert chamfer["mean_cos"] < -0.5, chamfer
 
 

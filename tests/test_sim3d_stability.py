@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from peginhole.envs.insert import WORKSPACE_UP, WORKSPACE_XY, InsertEnv
+from peginhole.sim.geometry import TOP_LAYER
 
 
 def _random_run(physics_steps: int, seed: int = 0) -> dict:
@@ -15,7 +16,7 @@ def _random_run(physics_steps: int, seed: int = 0) -> dict:
     try:
         env.reset(seed=seed)
         hole = env._hole
-        worst = {"force": 0.0, "lateral": 0.0, "up": -1.0, "depth": -1.0, "pen": 0.0, "top_sink": 0.0}
+        worst = {"force": 0.0, "lateral": 0.0, "up": -1.0, "depth": -1.0, "pen": 0.0, "top_pen": 0.0, "top_sink": 0.0}
         r_hole = (env.geometry.hole_radius + env.geometry.chamfer_width) * 1e3
         for k in range(n):
             obs, r, term, trunc, info = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
@@ -27,6 +28,7 @@ def _random_run(physics_steps: int, seed: int = 0) -> dict:
             worst["up"] = max(worst["up"], float(p[2] - hole[2]))
             worst["depth"] = max(worst["depth"], info["depth_mm"])
             worst["pen"] = max(worst["pen"], info["max_penetration_mm"])
+            worst["top_pen"] = max(worst["top_pen"], info["max_top_penetration_mm"])
             if np.hypot(*info["offset_mm"]) > r_hole + 1.0:  # clear of the hole: must sit on the top
                 worst["top_sink"] = max(worst["top_sink"], info["depth_mm"])
         return worst
@@ -38,8 +40,11 @@ def _check(worst: dict) -> None:
     assert worst["lateral"] < WORKSPACE_XY + 0.003  # commanded box + arm compliance + tilt
     assert worst["up"] < WORKSPACE_UP + 0.003
     assert worst["depth"] < 10.0 + 0.05  # never through the hole's floor [mm]
-    assert worst["top_sink"] < 0.05  # never sunk into the plate's top [mm]
-    assert worst["pen"] < 0.05  # no tunnelling [mm]
+    # the compliant top layer gives way (tens of µm at the safe force, more under the servo's
+    # 250 N), never through its thickness: below it the plate is rigid [mm]
+    assert worst["top_pen"] < TOP_LAYER * 1e3
+    assert worst["top_sink"] < TOP_LAYER * 1e3
+    assert worst["pen"] < 0.05  # no tunnelling into the rigid parts [mm]
     assert worst["force"] < 2000.0  # bounded by the joint torque limits: no explosion [N]
 
 

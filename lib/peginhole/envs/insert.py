@@ -79,8 +79,10 @@ class InsertEnv(gym.Env):
 
     ``info`` carries: ``depth_mm`` (insertion depth of the peg tip(s) below the plate top; for
     two pegs the shallower), ``wrench`` (6, [N, N, N, Nm, Nm, Nm], base frame, as the sensor
-    reads it), ``success``, ``unsafe``, ``max_penetration_mm`` (deepest peg-plate penetration
-    seen this episode, any contact, sampled every physics step), ``wrench_tcp`` (the sensor's
+    reads it), ``success``, ``unsafe``, ``max_penetration_mm`` (deepest penetration of a peg
+    into the rigid parts of the plate seen this episode: walls, chamfers below the top layer,
+    floor; sampled every physics step), ``max_top_penetration_mm`` (the same for the plate's
+    compliant top layer, which gives way by design), ``wrench_tcp`` (the sensor's
     reading with its moment moved to the TCP, as a controller's tool-frame transform does),
     ``true_wrench`` (noise-free, at the sensor origin),
     ``tcp_pos_m``, ``tilt_rad`` (3), ``offset_mm`` (lateral offset of the peg from its hole),
@@ -264,6 +266,7 @@ class InsertEnv(gym.Env):
             "success": bool(success),
             "unsafe": bool(unsafe),
             "max_penetration_mm": float(self.sim.max_penetration * 1e3),
+            "max_top_penetration_mm": float(self.sim.max_top_penetration * 1e3),
             "tcp_pos_m": pos.copy(),
             "tilt_rad": rv.copy(),
             "offset_mm": ((tips[k, :2] - holes[k, :2]) * 1e3).copy(),

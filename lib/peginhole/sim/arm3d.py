@@ -42,6 +42,8 @@ SENSOR_THICKNESS = 0.030  # [m] flange to the sensor's tool side (Mini45 15.7 mm
 HOLDER_THICKNESS = 0.010  # [m] tool plate between sensor and peg(s)
 SENSOR_TOOL_MASS = 0.05  # [kg] tool-side half of the sensor
 FRICTION_AL_AL = 0.5  # [-] Coulomb friction, aluminium on aluminium (see docs/sim3d.md)
+TOP_STIFFNESS = 2e4  # [N/m] per contact point, the plate's compliant top layer (docs/sim3d.md)
+TOP_DAMPING = 150.0  # [N s/m] per contact point: about critical for the tool (6 kg along z) on ~23 points
 PHYSICS_DT = 1e-3  # [s] default physics step (evidence for the choice in docs/sim3d.md)
 HOME_Q = (0.0, 0.15, 0.0, -2.25, 0.0, 2.4, 0.0)  # [rad] posture near the hole
 N_ARM = 7
@@ -61,6 +63,9 @@ class SimSpec:
     tool_mass_extra: float = 0.0  # [kg] added at the holder, e.g. to mimic paper 000's 11.14 N tool
     max_following_error: float = 0.002  # [m] commanded TCP kept this close to the measured one
     max_following_rotation: float = 0.02  # [rad] same for orientation
+    top_stiffness: float | None = TOP_STIFFNESS  # [N/m] per contact point of the plate's top layer
+    # (its face and the chamfers' top edges); None: rigid like the walls (docs/sim3d.md)
+    top_damping: float = TOP_DAMPING  # [N s/m] per contact point of the top layer
 
     def __post_init__(self) -> None:
         if not 1e-4 <= self.physics_dt <= 5e-3:
@@ -74,6 +79,11 @@ class SimSpec:
                                  f"[10, {0.5 / self.physics_dt:g}] rad/s (explicit stability at this step)")
         if not 0.3 <= self.servo_damping <= 3.0:
             raise ParameterError(f"servo_damping = {self.servo_damping!r} is out of range: allowed [0.3, 3]")
+        if self.top_stiffness is not None and not 1e2 <= self.top_stiffness <= 1e8:
+            raise ParameterError(f"top_stiffness = {self.top_stiffness!r} is out of range: allowed [1e2, 1e8] N/m "
+                                 "or None (rigid)")
+        if not 0.0 <= self.top_damping <= 1e5:
+            raise ParameterError(f"top_damping = {self.top_damping!r} is out of range: allowed [0, 1e5] N s/m")
         if not 0.0 <= self.tool_mass_extra <= 5.0:
             raise ParameterError(f"tool_mass_extra = {self.tool_mass_extra!r} is out of range: allowed [0, 5] kg")
 
@@ -368,7 +378,14 @@ class InsertionSim:
         assert names["tool"] == self.TOOL_LINK and names["tcp"] == self.TCP_LINK, "unexpected robot chain"
         self.peg_links = [names[f"peg{i}"] for i in range(geometry.pegs)]
         # Bullet multiplies the two bodies' coefficients: the plate carries mu, the peg 1.
-        bc.changeDynamics(self.plate, -1, lateralFriction=spec.friction, restitution=0.0)
+        for link in (-1, geo.TOP_LINK):
+            bc.changeDynamics(self.plate, link, lateralFriction=spec.friction, restitution=0.0)
+        if spec.top_stiffness is not None:
+            # pybullet's soft contact on the top layer only: an implicit spring-damper per contact
+            # point (combined in series with the peg's, which stays rigid); walls stay rigid
+            bc.changeDynamics(self.plate, geo.TOP_LINK,
+                              contactStiffness=float(units.to_engine_stiffness(spec.top_stiffness)),
+                              contactDamping=float(units.to_engine_damping(spec.top_damping)))
         # no velocity drag on the tool: it would read as a force on the sensor
         for link in range(-1, bc.getNumJoints(self.robot)):
             bc.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0)
@@ -384,7 +401,8 @@ class InsertionSim:
         self._set_q(self.q_rest)
         self._state0 = bc.saveState()
         self.q_cmd = self.q_rest.copy()
-        self.max_penetration = 0.0
+        self.max_penetration = 0.0  # [m] deepest into the rigid parts this episode
+        self.max_top_penetration = 0.0  # [m] deepest into the compliant top layer this episode
         self.wrench = np.zeros(6)
         self.true_wrench = np.zeros(6)
 
@@ -461,9 +479,17 @@ class InsertionSim:
             f += fn * n
         return f
 
-    def _penetration(self) -> float:
-        d = min((c[8] for c in self._contact_points(self.robot, self.plate)), default=0.0)
-        return float(units.from_engine_length(-d)) if d < 0.0 else 0.0
+    def _penetration(self) -> tuple[float, float]:
+        """Deepest penetration [m] into the rigid parts (walls, chamfers, floor) and into the
+        compliant top layer, now."""
+        rigid = top = 0.0
+        for c in self._contact_points(self.robot, self.plate):
+            if c[8] < 0.0:
+                if c[4] == geo.TOP_LINK:
+                    top = min(top, c[8])
+                else:
+                    rigid = min(rigid, c[8])
+        return -rigid / units.LENGTH_SCALE, -top / units.LENGTH_SCALE
 
     # ------------------------------------------------------------------ episode control
     def reset(self, pos: np.ndarray, rot: np.ndarray, settle_steps: int = 20) -> None:
@@ -485,6 +511,7 @@ class InsertionSim:
         self._servo_model(q)
         self._q_from = q.copy()
         self.max_penetration = 0.0
+        self.max_top_penetration = 0.0
         # the joint reaction is stale (last step of the previous episode) until we step
         self.sensor.reset(np.zeros(6))
         raws = []
@@ -571,9 +598,11 @@ class InsertionSim:
             step()
             self.true_wrench = self._true_external_wrench()
             self.sensor.update(self.true_wrench)
-            pen = self._penetration()
+            pen, pen_top = self._penetration()
             if pen > self.max_penetration:
                 self.max_penetration = pen
+            if pen_top > self.max_top_penetration:
+                self.max_top_penetration = pen_top
         self.q_cmd = q1
         self.wrench = self.sensor.value.copy()
 

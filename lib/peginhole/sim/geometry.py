@@ -18,7 +18,9 @@ support radius lies in ``[r cos(pi/N), r]``: for r = 15 mm and N = 128 it is at 
 4.5 µm small. Every box lies wholly in material (behind its own facet plane), so the boxes
 may overlap each other freely without ever entering the free space of the hole.
 
-A hole is blind: a floor at ``depth``. All dimensions here are in metres; the scene loads the
+A hole is blind: a floor at ``depth``. The plate's top ``TOP_LAYER`` (the top face and each
+chamfer's top edge) is a separate link, so the scene can make it compliant while the walls,
+the rest of the chamfers and the floor stay rigid (``docs/sim3d.md``, flat presses). All dimensions here are in metres; the scene loads the
 URDFs with ``globalScaling = units.LENGTH_SCALE``.
 """
 
@@ -201,10 +203,12 @@ def _line_intersection(p1, d1, p2, d2) -> np.ndarray:
 
 
 def facet_section(g: PegHoleGeometry, plate_thickness: float, r_out: float, inset: float) -> np.ndarray:
-    """(r, z) polygon [m] of one wall facet's section: wall, chamfer cone, top, back, floor.
+    """(r, z) polygon [m] of one facet's whole section: wall, chamfer cone, top, back, floor.
 
     The wall, chamfer and top lines are moved ``inset`` into the material, so that Bullet's
-    margin (added around the hull) puts the surfaces back at their nominal places.
+    margin (added around the hull) puts the surfaces back at their nominal places. The plate
+    builds its shapes from two pieces of it, :func:`rigid_facet_section` and
+    :func:`top_facet_section`.
     """
     R, w, h = g.hole_radius, g.chamfer_width, g.chamfer_height
     zb = -plate_thickness
@@ -223,15 +227,43 @@ def facet_section(g: PegHoleGeometry, plate_thickness: float, r_out: float, inse
     return np.array(pts)
 
 
-def write_facet_obj(g: PegHoleGeometry, plate_thickness: float, r_out: float, path: Path) -> None:
-    """One wall facet as a convex hull (OBJ), centred on the +x axis; the ring rotates copies.
+def _clip_z(poly: np.ndarray, z0: float, keep_above: bool) -> np.ndarray:
+    """The part of a convex (r, z) polygon above (or below) the line z = z0 (Sutherland-Hodgman)."""
+    out = []
+    n = len(poly)
+    inside = (lambda p: p[1] >= z0) if keep_above else (lambda p: p[1] <= z0)
+    for i in range(n):
+        a, b = poly[i], poly[(i + 1) % n]
+        if inside(a):
+            out.append(tuple(a))
+        if inside(a) != inside(b):
+            t = (z0 - a[1]) / (b[1] - a[1])
+            out.append((a[0] + t * (b[0] - a[0]), z0))
+    res = []
+    for p in out:  # drop repeated vertices (a vertex on the cut line)
+        if not res or np.hypot(p[0] - res[-1][0], p[1] - res[-1][1]) > 1e-12:
+            res.append(p)
+    if len(res) > 1 and np.hypot(res[0][0] - res[-1][0], res[0][1] - res[-1][1]) <= 1e-12:
+        res.pop()
+    return np.array(res)
 
-    Its side planes pass through the hole axis at ± FACET_OVERLAP·pi/n_facets: they and the
-    back lie in material, so neighbouring facets may overlap. The inner faces are flat
-    (tangent to the nominal circle at the facet's middle, an inscribed polygon).
-    """
-    sec = facet_section(g, plate_thickness, r_out, HULL_MARGIN)
-    k = FACET_OVERLAP * math.tan(math.pi / g.n_facets)
+
+def rigid_facet_section(g: PegHoleGeometry, plate_thickness: float, r_out: float, inset: float) -> np.ndarray:
+    """(r, z) polygon [m] of a rigid facet: wall and chamfer below the top layer, whose underside
+    (nominal z = -TOP_LAYER) is its top face, inset like the others."""
+    return _clip_z(facet_section(g, plate_thickness, r_out, inset), -TOP_LAYER - inset, keep_above=False)
+
+
+def top_facet_section(g: PegHoleGeometry, r_out: float, inset: float) -> np.ndarray:
+    """(r, z) polygon [m] of a facet of the compliant top layer: the top face out to ``r_out``,
+    the chamfer's top edge and the top ``TOP_LAYER`` of the chamfer (or wall, without one).
+    Its underside at z = -TOP_LAYER lies on the rigid facet and is not inset (it is in material)."""
+    return _clip_z(facet_section(g, TOP_LAYER + 0.001, r_out, inset), -TOP_LAYER, keep_above=True)
+
+
+def _write_prism_obj(sec: np.ndarray, n_facets: int, path: Path) -> None:
+    """Extrude an (r, z) section into a wedge about the hole axis (± FACET_OVERLAP·pi/n_facets)."""
+    k = FACET_OVERLAP * math.tan(math.pi / n_facets)
     verts = []
     for sign in (-1.0, 1.0):
         for r, z in sec:
@@ -246,6 +278,25 @@ def write_facet_obj(g: PegHoleGeometry, plate_thickness: float, r_out: float, pa
     path.write_text("\n".join(lines) + "\n")
 
 
+def write_facet_obj(g: PegHoleGeometry, plate_thickness: float, r_out: float, path: Path, *,
+                    part: str = "rigid") -> None:
+    """One facet as a convex hull (OBJ), centred on the +x axis; the ring rotates copies.
+
+    ``part="rigid"``: wall and chamfer below the top layer; ``part="top"``: the top layer's
+    piece (top rim and the chamfer's top edge). Its side planes pass through the hole axis at
+    ± FACET_OVERLAP·pi/n_facets: they and the back lie in material, so neighbouring facets may
+    overlap. The inner faces are flat (tangent to the nominal circle at the facet's middle, an
+    inscribed polygon).
+    """
+    if part == "rigid":
+        sec = rigid_facet_section(g, plate_thickness, r_out, HULL_MARGIN)
+    elif part == "top":
+        sec = top_facet_section(g, r_out, HULL_MARGIN)
+    else:
+        raise ParameterError(f"part = {part!r} is not allowed: choose 'rigid' or 'top'")
+    _write_prism_obj(sec, g.n_facets, path)
+
+
 def _mesh(xyz, rpy, filename: str, visual: bool) -> str:
     o = f'<origin xyz="{xyz[0]:.9g} {xyz[1]:.9g} {xyz[2]:.9g}" rpy="{rpy[0]:.9g} {rpy[1]:.9g} {rpy[2]:.9g}"/>'
     geom = f'<geometry><mesh filename="{filename}"/></geometry>'
@@ -258,17 +309,23 @@ def _mesh(xyz, rpy, filename: str, visual: bool) -> str:
 RIM_WIDTH = 0.002  # [m] radial width of the facet hulls' top face beyond the chamfer
 COARSE_GAP = 0.0004  # [m] coarse ring's inner face behind the chamfer's outer edge
 N_COARSE = 16  # boxes of the coarse ring behind the facets
+TOP_LAYER = 0.0003  # [m] thickness of the plate's compliant top layer (its own link, "top");
+# walls, chamfers below it and the floor are rigid. 0.3 mm holds the top's penetration at the
+# search's forces many times over and keeps all but the top 0.3 mm of a 1 mm chamfer rigid.
+TOP_LINK = 0  # link index of the top layer in the plate's URDF (the base, -1, is rigid)
 
 
 def _hole_parts(g: PegHoleGeometry, cx: float, cy: float, plate_thickness: float, half_cell: float,
-                facet_obj: str, visual: bool) -> list[str]:
+                facet_obj: str, visual: bool, layer: str) -> list[str]:
     """Collision shapes of one hole centred at (cx, cy); plate top at z = 0.
 
-    ``n_facets`` convex hulls, each holding one facet's wall, chamfer and rim faces: the
-    wall-chamfer and chamfer-top edges are then edges *of one convex shape*, rounded by the
-    margin, so a peg corner gets a correct contact normal there (separate boxes meeting at the
-    edge gave a wrong normal that let an oversized peg slip past the chamfer). Behind them a
-    coarse box ring fills the plate out to the square cell of the frame.
+    ``layer="rigid"``: ``n_facets`` convex hulls, each holding one facet's wall and chamfer
+    below the top layer (the wall-chamfer edge is then an edge *of one convex shape*, rounded
+    by the margin, so a peg corner gets a correct contact normal there: separate boxes meeting
+    at the edge gave a wrong normal that let an oversized peg slip past the chamfer); behind
+    them a coarse box ring fills the plate out to the square cell of the frame; the floor.
+    ``layer="top"``: the same in the top ``TOP_LAYER``: facet hulls with the rim of the top
+    face and the chamfer's top edge, and the coarse ring's top slab.
     """
     out = []
     for i in range(g.n_facets):
@@ -276,17 +333,23 @@ def _hole_parts(g: PegHoleGeometry, cx: float, cy: float, plate_thickness: float
         out.append(_mesh((cx, cy, 0.0), (0, 0, phi), facet_obj, visual))
     r_coarse = g.hole_radius + g.chamfer_width + COARSE_GAP
     reach = half_cell * math.sqrt(2.0) + 0.002 - r_coarse
-    out += _ring(cx, cy, N_COARSE, r_coarse, reach, 0.0, -plate_thickness, visual)
-    out.append(_box((cx, cy, -g.hole_depth - 0.5 * FLOOR_THICKNESS), (0, 0, 0),
-                    (2 * g.hole_radius + 0.004, 2 * g.hole_radius + 0.004, FLOOR_THICKNESS), visual=visual))
+    if layer == "top":
+        out += _ring(cx, cy, N_COARSE, r_coarse, reach, 0.0, -TOP_LAYER, visual)
+    else:
+        out += _ring(cx, cy, N_COARSE, r_coarse, reach, -TOP_LAYER, -plate_thickness, visual)
+        out.append(_box((cx, cy, -g.hole_depth - 0.5 * FLOOR_THICKNESS), (0, 0, 0),
+                        (2 * g.hole_radius + 0.004, 2 * g.hole_radius + 0.004, FLOOR_THICKNESS), visual=visual))
     return out
 
 
 def plate_urdf(g: PegHoleGeometry, directory: Path, *, visual: bool = True) -> tuple[str, float, float]:
     """URDF text of the static plate; plate top at z = 0 of the base frame, holes on the x axis.
 
-    Writes the facet hull ``facet.obj`` into ``directory``. Returns ``(urdf, half_length_x,
-    half_width_y)`` of the plate in metres.
+    Two links: the base ``plate`` (rigid: walls, chamfers below the top layer, floor, the plate
+    body) and ``top`` (link index ``TOP_LINK``, fixed to it: the top ``TOP_LAYER`` of the plate,
+    including each chamfer's top edge), so that the scene can give the top its own contact
+    compliance. Writes the facet hulls ``facet.obj`` and ``facet_top.obj`` into ``directory``.
+    Returns ``(urdf, half_length_x, half_width_y)`` of the plate in metres.
     """
     R2 = g.hole_radius + g.chamfer_width
     half_cell = R2 + 0.003
@@ -294,27 +357,33 @@ def plate_urdf(g: PegHoleGeometry, directory: Path, *, visual: bool = True) -> t
     xs = g.peg_offsets[:, 0]
     half_y = half_cell + PLATE_MARGIN
     half_x = float(np.max(np.abs(xs))) + half_cell + PLATE_MARGIN
-    parts = []
     r_out = g.hole_radius + g.chamfer_width + RIM_WIDTH
     # the coarse ring's polygon corners must stay under the facets' rim
     assert (g.hole_radius + g.chamfer_width + COARSE_GAP) / math.cos(math.pi / N_COARSE) < r_out
-    facet_obj = Path(directory) / "facet.obj"
-    write_facet_obj(g, thickness, r_out, facet_obj)
+    facet_obj, top_obj = Path(directory) / "facet.obj", Path(directory) / "facet_top.obj"
+    write_facet_obj(g, thickness, r_out, facet_obj, part="rigid")
+    write_facet_obj(g, thickness, r_out, top_obj, part="top")
+    layers = {"rigid": [], "top": []}
     for x in xs:
-        parts += _hole_parts(g, float(x), 0.0, thickness, half_cell, str(facet_obj), visual)
-    # frame around the square cells: two long strips in y and blocks between the cells in x
-    zc = -0.5 * thickness
+        layers["rigid"] += _hole_parts(g, float(x), 0.0, thickness, half_cell, str(facet_obj), visual, "rigid")
+        layers["top"] += _hole_parts(g, float(x), 0.0, thickness, half_cell, str(top_obj), visual, "top")
+    # frame around the square cells: two long strips in y and blocks between the cells in x,
+    # each split into the rigid body and the top layer
     strip = half_y - half_cell
-    for sgn in (-1, 1):
-        parts.append(_box((0, sgn * (half_cell + 0.5 * strip), zc), (0, 0, 0),
-                          (2 * half_x, strip, thickness), visual=visual))
     edges = [-half_x] + [e for x in sorted(xs) for e in (x - half_cell, x + half_cell)] + [half_x]
-    for a, b in zip(edges[0::2], edges[1::2]):
-        if b - a > 1e-9:
-            parts.append(_box((0.5 * (a + b), 0, zc), (0, 0, 0), (b - a, 2 * half_cell, thickness),
-                              visual=visual))
+    for layer, (z_top, z_bot) in (("rigid", (-TOP_LAYER, -thickness)), ("top", (0.0, -TOP_LAYER))):
+        zc, dz = 0.5 * (z_top + z_bot), z_top - z_bot
+        for sgn in (-1, 1):
+            layers[layer].append(_box((0, sgn * (half_cell + 0.5 * strip), zc), (0, 0, 0),
+                                      (2 * half_x, strip, dz), visual=visual))
+        for a, b in zip(edges[0::2], edges[1::2]):
+            if b - a > 1e-9:
+                layers[layer].append(_box((0.5 * (a + b), 0, zc), (0, 0, 0), (b - a, 2 * half_cell, dz),
+                                          visual=visual))
+    static = '<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>'
     urdf = ('<?xml version="1.0"?><robot name="plate"><material name="alu"><color rgba="0.72 0.74 0.78 1"/>'
-            '</material>\n<link name="plate"><inertial><mass value="0"/>'
-            '<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>\n'
-            + "".join(parts) + "</link></robot>")
+            f'</material>\n<link name="plate">{static}\n' + "".join(layers["rigid"]) + "</link>\n"
+            '<joint name="top_joint" type="fixed"><parent link="plate"/><child link="top"/>'
+            '<origin xyz="0 0 0" rpy="0 0 0"/></joint>\n'
+            f'<link name="top">{static}\n' + "".join(layers["top"]) + "</link></robot>")
     return urdf, half_x, half_y

@@ -15,6 +15,8 @@ velocity    0.1 m/s                     ×10
 force       kg·0.1 m/s² = 0.1 N         ×10
 torque      kg·(0.1 m)²/s² = 0.01 N·m   ×100
 inertia     kg·(0.1 m)²                 ×100
+stiffness   (0.1 N)/(0.1 m) = 1 N/m     ×1
+damping     (0.1 N)/(0.1 m/s) = 1 N s/m ×1
 ==========  ==========================  ================
 
 Only this module knows the factor; the rest of the package calls these helpers at the
@@ -68,6 +70,16 @@ def from_engine_wrench(w):
 def to_engine_inertia(i):
     """kg·m² → engine inertia units (kg·unit²)."""
     return np.asarray(i, dtype=float) * LENGTH_SCALE**2
+
+
+def to_engine_stiffness(k):
+    """N/m → engine stiffness (force unit per length unit): the factors cancel, ×1."""
+    return np.asarray(k, dtype=float) * LENGTH_SCALE / LENGTH_SCALE
+
+
+def to_engine_damping(c):
+    """N s/m → engine damping (force unit per velocity unit): the factors cancel, ×1."""
+    return np.asarray(c, dtype=float) * LENGTH_SCALE / LENGTH_SCALE
 
 
 def engine_gravity() -> float:
