@@ -351,6 +351,7 @@ class InsertionSim:
         urdf, mp = robot_urdf(geometry, peg_obj, spec.tool_mass_extra)
         self.tool_mass, self.tool_com_z = mp["mass"], mp["com_z"]  # everything below the sensor
         self.tool_body_com_z, self.tcp_offset = mp["tool_body_com_z"], mp["tcp_offset"]
+        self._weight = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])  # [N] of the tool, base frame
         (tmp / "robot.urdf").write_text(urdf)
         plate, self.plate_half_x, self.plate_half_y = geo.plate_urdf(geometry, tmp)
         (tmp / "plate.urdf").write_text(plate)
@@ -459,7 +460,7 @@ class InsertionSim:
         f_flange = R @ np.array(reaction[:3]) / s
         m_com = R @ np.array(reaction[3:]) / (s * s)
         z = R[:, 2]
-        W = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])
+        W = self._weight
         f_ext = -f_flange - W
         m_ext = -m_com - _cross(z * self.tool_body_com_z, f_flange) - _cross(z * self.tool_com_z, W)
         return np.concatenate([f_ext, m_ext])
@@ -597,7 +598,7 @@ class InsertionSim:
             self._servo_substep(q0 + (k / substeps) * (q1 - q0), qd)
             step()
             self.true_wrench = self._true_external_wrench()
-            self.sensor.update(self.true_wrench)
+            self.sensor.raw(self.true_wrench)  # the tared value is read once, after the loop
             pen, pen_top = self._penetration()
             if pen > self.max_penetration:
                 self.max_penetration = pen

@@ -81,8 +81,9 @@ class FTSensorModel:
         """One sample of the filtered reading before tare (advances drift and filter)."""
         x = np.asarray(true_wrench, float)
         if self.enabled:
-            self.bias = self.bias + self._drift * self.rng.normal(0.0, 1.0, 6)
-            x = x + self.bias + self._noise * self.rng.normal(0.0, 1.0, 6)
+            z = self.rng.normal(0.0, 1.0, 12)  # one draw: the same numbers as two draws of six
+            self.bias = self.bias + self._drift * z[:6]
+            x = x + self.bias + self._noise * z[6:]
         else:
             x = x + self.bias
         self._y = self._y + self._alpha * (x - self._y)
