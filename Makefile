@@ -1,12 +1,13 @@
 # Two entry points for a fresh machine with python3 and make:
 #   make reproduce   set up .venv, then regenerate every notebook at the papers' budgets
 #   make test        set up .venv, then run the whole test suite (incl. quick notebook runs)
+#   make lab         set up .venv, then open the notebooks in JupyterLab with the project's kernel
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv reproduce quick test unit clean-build
+.PHONY: venv reproduce quick test unit lab clean-build
 
 venv: $(STAMP)
 
@@ -25,6 +26,9 @@ quick: venv
 
 test: venv
 	$(PY) -m pytest -n 2 --dist loadgroup
+
+lab: venv
+	$(VENV)/bin/jupyter lab notebooks/
 
 unit: venv
 	$(PY) -m pytest -n 2 -m "not notebooks and not slow"

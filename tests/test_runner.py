@@ -6,7 +6,8 @@ import sys
 
 import pytest
 
-from peginhole import paths
+from peginhole import paths, runner
+from peginhole.__main__ import main
 from peginhole.config import NotebookConfig
 from peginhole.run import Run
 from peginhole.runner import (RunnerError, clear_caches, discover, make_plan, parse_value,
@@ -57,6 +58,32 @@ def test_quick_runs_never_write_into_the_repository_results(tmp_path):
     built = make_plan(build_dir=str(tmp_path), only=["01"])
     assert not built.in_place
     assert built.parameters["01"]["out_dir"] == str(tmp_path / "results")
+
+
+def test_runs_at_other_parameters_leave_the_reference_alone_unless_in_place():
+    custom = make_plan(only=["04"], params=[("seeds", "3")])
+    assert not custom.in_place and custom.results_dir == paths.CUSTOM_DIR / "results"
+    assert custom.parameters["04"]["out_dir"] == str(paths.CUSTOM_DIR / "results")
+    forced = make_plan(only=["04"], params=[("seeds", "3")], in_place=True)
+    assert forced.in_place and forced.results_dir == paths.RESULTS_DIR
+    # the committed value is no other parameter: such a run is the reference run
+    same = make_plan(only=["04"], params=[("seeds", "5")])
+    assert same.in_place and same.results_dir == paths.RESULTS_DIR
+    with pytest.raises(RunnerError, match="--in-place"):
+        make_plan(quick=True, in_place=True)
+
+
+def test_cli_says_where_a_run_at_other_parameters_writes(tmp_path, monkeypatch, capsys):
+    seen = {}
+
+    def fake_reproduce(plan, **kw):
+        seen["plan"] = plan
+        return 0
+    monkeypatch.setattr(runner, "reproduce", fake_reproduce)
+    assert main(["reproduce", "--only", "04", "-p", "seeds", "3"]) == 0
+    assert seen["plan"].results_dir == paths.CUSTOM_DIR / "results"
+    assert main(["reproduce", "--only", "04", "-p", "seeds", "3", "--in-place"]) == 0
+    assert seen["plan"].in_place
 
 
 def test_a_bad_parameter_stops_the_notebook_with_one_line(tmp_path, capsys):

@@ -19,6 +19,9 @@ def _parser() -> argparse.ArgumentParser:
                    default=[], help="override a notebook parameter (repeatable)")
     r.add_argument("--fresh", action="store_true", help="ignore (delete) cached stages first")
     r.add_argument("--build-dir", default=None, help="write notebooks, results and cache here")
+    r.add_argument("--in-place", action="store_true",
+                   help="with -p: rewrite the committed notebooks and results/ anyway "
+                        "(default: such runs go to build/custom)")
     r.add_argument("--quiet", action="store_true", help="do not stream the notebooks' output")
     rep = sub.add_parser("report", help="re-render claims.json and REPORT.md from recorded values")
     rep.add_argument("--quick", action="store_true", help="the quick run's report in build/quick")
@@ -32,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "reproduce":
             plan = runner.make_plan(quick=args.quick, only=args.only, jobs=args.jobs,
                                     params=[tuple(x) for x in args.parameter],
-                                    build_dir=args.build_dir)
+                                    build_dir=args.build_dir, in_place=args.in_place)
             return runner.reproduce(plan, fresh=args.fresh, log=not args.quiet)
         if args.command == "report":
             out = paths.results_dir(args.quick)

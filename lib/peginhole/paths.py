@@ -17,6 +17,7 @@ RESULTS_DIR = REPO_ROOT / "results"
 CACHE_DIR = REPO_ROOT / ".cache" / "joblib"
 BUILD_DIR = REPO_ROOT / "build"
 QUICK_DIR = BUILD_DIR / "quick"
+CUSTOM_DIR = BUILD_DIR / "custom"  # full runs with parameters other than the committed ones
 CLAIMS_YAML = DATA_DIR / "paper_claims.yaml"
 
 
@@ -49,3 +50,14 @@ def source_digest(package_dir: Path = PACKAGE_DIR) -> str:
         h.update(f.read_bytes())
         h.update(b"\0")
     return h.hexdigest()[:12]
+
+
+def relative(path: str | Path) -> str:
+    """``path`` as a reader of the repository sees it: relative to the repository root when it
+    lies inside it (``results/figures/...``), else unchanged. Used wherever a path is printed,
+    so that saved notebook outputs carry no machine-specific prefix."""
+    p = Path(path).resolve()
+    try:
+        return p.relative_to(REPO_ROOT).as_posix()
+    except ValueError:
+        return str(path)

@@ -14,16 +14,22 @@ from __future__ import annotations
 
 import json
 import shutil
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import joblib
-from tqdm import tqdm
 
 from peginhole import paths
 from peginhole.config import NotebookConfig
 from peginhole.ledger import Ledger
+from peginhole.progress import Progress
+
+# loky replaces a worker that exits after its memory grew past loky's leak threshold (a simulator's
+# caches count) and warns; the work goes on in the replacement (a lost job would raise instead)
+warnings.filterwarnings("ignore", message="A worker stopped while some jobs were given to the executor",
+                        category=UserWarning)
 
 
 class Run:
@@ -68,11 +74,11 @@ class Run:
                   **kwargs: Any) -> list[Any]:
         """``[fn(seed=s, **kwargs) for s in seeds]``, in parallel over ``cfg.n_jobs`` processes.
 
-        Results keep the order of ``seeds``; a tqdm bar counts finished seeds.
+        Results keep the order of ``seeds``; a progress line counts finished seeds.
         """
         seeds = list(seeds)
         n_jobs = min(self.cfg.n_jobs, max(1, len(seeds)))
-        bar = tqdm(total=len(seeds), desc=desc, mininterval=1.0)
+        bar = Progress(len(seeds), desc)
         out = []
         if n_jobs == 1:
             for s in seeds:

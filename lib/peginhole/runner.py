@@ -84,8 +84,14 @@ class Plan:
 
 
 def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int | None = None,
-              params: list[tuple[str, str]] | None = None, build_dir: str | None = None) -> Plan:
-    """Check the command line against the notebooks and work out what to run."""
+              params: list[tuple[str, str]] | None = None, build_dir: str | None = None,
+              in_place: bool = False) -> Plan:
+    """Check the command line against the notebooks and work out what to run.
+
+    The committed notebooks and ``results/`` are the reference: a full run rewrites them only at
+    the committed parameters. A run with a ``-p`` value that differs from a notebook's committed
+    one goes to :data:`paths.CUSTOM_DIR` (or ``build_dir``) unless ``in_place`` is set.
+    """
     available = discover()
     if not available:
         raise RunnerError(f"no notebooks found under {paths.NOTEBOOKS_DIR}")
@@ -118,6 +124,12 @@ def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int |
                 f"-p {name}: unknown parameter for notebook(s) {', '.join(selected)} "
                 f"(known: {', '.join(sorted(known_names - RESERVED))})")
     running = min(jobs, len(selected))
+    custom = any(v != parse_value(str(notebook_parameters(selected[key]).get(n)))
+                 for key in selected for n, v in per_nb[key].items() if n != "quick")
+    if in_place and (quick or build_dir):
+        raise RunnerError("--in-place: only for full runs into the repository (not with --quick or --build-dir)")
+    if custom and not (quick or build_dir or in_place):
+        build_dir = str(paths.CUSTOM_DIR)
     for chosen in per_nb.values():
         chosen["n_jobs"] = jobs
     if build_dir:
@@ -175,7 +187,11 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
     tasks.sort(key=lambda t: -last.get(t[1].stem, 0.0))
     print(f"peginhole: running {len(tasks)} notebook(s) "
           f"({'quick' if plan.quick else 'full'} budgets, {plan.jobs} at a time) "
-          f"-> {plan.results_dir}", flush=True)
+          f"-> {paths.relative(plan.results_dir)}", flush=True)
+    if paths.CUSTOM_DIR in plan.results_dir.parents:
+        print("peginhole: parameters differ from the committed ones, so the reference notebooks and "
+              f"results/ stay as they are; output in {paths.relative(paths.CUSTOM_DIR)} "
+              "(--in-place rewrites the reference)", flush=True)
     t_start = time.perf_counter()
     if plan.jobs == 1:
         outcomes = [_execute(*t, log) for t in tasks]
@@ -201,7 +217,7 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
     if not failed and set(plan.notebooks) == set(discover()):
         timings["_collection"] = {"seconds": round(wall, 1), "jobs": plan.jobs}  # the whole collection
     _write_timings(plan.results_dir, timings)
-    print(f"peginhole: wrote {claims_json} and {report}", flush=True)
+    print(f"peginhole: wrote {paths.relative(claims_json)} and {paths.relative(report)}", flush=True)
     if plan.in_place and not failed:
         update_readme(paths.REPO_ROOT / "README.md", plan.results_dir)
     return 1 if failed else 0

@@ -26,13 +26,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
-import pybullet_data
-from pybullet_utils import bullet_client
 
 from peginhole.config import ParameterError
 from peginhole.sim import geometry as geo
 from peginhole.sim import units
+from peginhole.sim.bullet import connect_direct, pb, pybullet_data
 from peginhole.sim.ft_sensor import FTSensorModel, FTSensorSpec
 
 PANDA_URDF = Path(pybullet_data.getDataPath()) / "franka_panda" / "panda.urdf"
@@ -344,7 +342,7 @@ class InsertionSim:
         plate, self.plate_half_x, self.plate_half_y = geo.plate_urdf(geometry, tmp)
         (tmp / "plate.urdf").write_text(plate)
 
-        self.bc = bullet_client.BulletClient(connection_mode=pb.DIRECT)
+        self.bc = connect_direct()
         bc = self.bc
         # the calls of the per-step hot path, bound once (BulletClient builds a partial per call)
         cid = bc._client
