@@ -4,8 +4,11 @@ import math
 import pytest
 import yaml
 
-from peginhole.ledger import (Claim, Ledger, LedgerError, collect, load_claims, summarize,
-                              verdict, write_report)
+import numpy as np
+
+from peginhole.ledger import (VERDICTS, Claim, Ledger, LedgerError, blocked_kendall_tau, collect,
+                              judge, load_claims, paired_differences, paper_value, summarize,
+                              trend_statistic, verdict, verdict_counts, write_report)
 
 CLAIMS = {
     "papers": {"p3": {"file": "x.txt", "title": "t", "notebooks": ["04"]}},
@@ -19,6 +22,19 @@ CLAIMS = {
         {"id": "p1.table1.accuracy", "notebook": "01", "source": "Table 1",
          "claim": "accuracy", "paper_value": 0.79, "unit": "fraction",
          "compare": {"kind": "at_least", "threshold": 0.7}},
+        {"id": "p3.fig8.no_convergence_100x", "notebook": "04", "source": "Fig 8",
+         "claim": "100x does not converge", "paper_value": None, "unit": "",
+         "compare": {"kind": "holds"}, "control": "p3.fig5.cost_drops"},
+        {"id": "p3.table2.fewer_at_2x", "notebook": "04", "source": "Table II",
+         "claim": "1x beats 2x", "paper_value": None, "unit": "fraction",
+         "compare": {"kind": "paired", "arms": ["1x", "2x"], "direction": "greater"}},
+        {"id": "p3.table2.decreases", "notebook": "04", "source": "Table II",
+         "claim": "success falls with stiffness", "paper_value": None, "unit": "",
+         "compare": {"kind": "trend", "over": "stiffness", "conditions": [1, 2, 4],
+                     "direction": "decreasing"}},
+        {"id": "p3.sec5b.noise_force_error", "notebook": "04", "source": "V-B",
+         "claim": "force error bound", "paper_value": 1.5, "unit": "Nm",
+         "compare": {"kind": "close", "rel_tol": 0.15}, "role": "consistency_check"},
     ],
 }
 
@@ -51,31 +67,159 @@ def test_summarize_single_value_has_no_interval_and_rejects_nan():
         summarize([])
 
 
-def test_verdict_close():
-    c = _claim("close", tol=0.1, paper_value=1.0)
-    assert verdict(c, [0.95, 1.0, 0.92]) == "reproduced"
-    assert verdict(c, [0.85, 0.8, 0.86]) == "partly"        # within twice the tolerance
-    assert verdict(c, [0.2, 0.3, 0.25]) == "not reproduced"
-    assert verdict(c, []) == "not yet run"
-    rel = _claim("close", rel_tol=0.2, paper_value=50.0)
-    assert verdict(rel, [41.0]) == "reproduced" and verdict(rel, [25.0]) == "not reproduced"
+def _c(kind, paper_value=1.0, **kw):
+    role = kw.pop("role", "reproduction")
+    extra = {k: kw.pop(k) for k in ("testable", "reason", "control", "computation") if k in kw}
+    return Claim(id="p1.x.y", notebook="01", source="s", claim="c", paper_value=paper_value,
+                 unit="", compare={"kind": kind, **kw}, role=role, **extra)
 
 
-def test_verdict_thresholds_use_the_confidence_interval():
-    c = _claim("at_least", threshold=0.5)
-    assert verdict(c, [0.8, 0.82, 0.79]) == "reproduced"
-    assert verdict(c, [0.9, 0.2, 0.9]) == "partly"           # mean above, CI straddles
-    assert verdict(c, [0.1, 0.2]) == "not reproduced"
-    d = _claim("at_most", threshold=10.0)
-    assert verdict(d, [5.0, 6.0, 5.5]) == "reproduced"
-    assert verdict(d, [20.0, 25.0]) == "not reproduced"
+CLOSE = _c("close", tol=0.1, paper_value=1.0)                 # band [0.9, 1.1]
+AT_LEAST = _c("at_least", threshold=0.5)
+AT_MOST = _c("at_most", threshold=10.0)
+HOLDS = _c("holds", paper_value=None)
+PAIRED_LESS = _c("paired", paper_value=None, arms=["learned", "constant"], direction="less")
+PAIRED_RED = _c("paired", paper_value=0.44, arms=["new", "old"], direction="greater",
+                measure="reduction", threshold=0.22)
+TREND_DOWN = _c("trend", paper_value=None, over="stiffness", conditions=[1, 2, 3, 4],
+                direction="decreasing")
+
+# (claim, values, expected verdict, a word the rule text must contain)
+VERDICT_TABLE = [
+    (CLOSE, [0.95, 1.0, 0.97], "reproduced", "inside"),
+    (CLOSE, [1.0], "reproduced", "inside"),                     # one value: a point
+    (CLOSE, [0.2, 0.3, 0.25], "not reproduced", "outside"),
+    (CLOSE, [1.3, 1.25, 1.35], "not reproduced", "outside"),
+    (CLOSE, [0.6, 1.0, 1.2, 1.4, 0.7], "inconclusive", "wider than"),   # CI wider than band
+    (CLOSE, [0.86, 0.9, 0.94], "inconclusive", "straddles"),     # straddles the lower edge
+    (CLOSE, [1.06, 1.1, 1.14], "inconclusive", "straddles"),     # straddles the upper edge
+    (CLOSE, [0.89], "not reproduced", "outside"),
+    (AT_LEAST, [0.8, 0.82, 0.79], "reproduced", ">="),
+    (AT_LEAST, [0.5], "reproduced", ">="),                       # on the boundary counts
+    (AT_LEAST, [0.1, 0.2, 0.15], "not reproduced", "other side"),
+    (AT_LEAST, [0.9, 0.2, 0.9], "inconclusive", "contains"),
+    (AT_MOST, [5.0, 6.0, 5.5], "reproduced", "<="),
+    (AT_MOST, [20.0, 25.0, 22.0], "not reproduced", "other side"),
+    (AT_MOST, [2.0, 18.0, 9.0], "inconclusive", "contains"),
+    (HOLDS, [1, 1, 1, 1, 1], "reproduced", "5/5"),
+    (HOLDS, [1, 1, 1, 1, 0], "reproduced", "4/5"),               # 80% boundary
+    (HOLDS, [1, 1, 1, 0, 0], "partly", "3/5"),
+    (HOLDS, [1, 1, 0, 0, 0], "partly", "2/5"),
+    (HOLDS, [1, 0, 0, 0, 0], "not reproduced", "1/5"),           # 20% boundary
+    (HOLDS, [0, 0, 0], "not reproduced", "0/3"),
+    (PAIRED_LESS, [-3.0, -2.5, -3.5, -2.8], "reproduced", "learned - constant"),
+    (PAIRED_LESS, [3.0, 2.5, 3.5, 2.8], "not reproduced", "other side"),
+    (PAIRED_LESS, [-3.0, 2.5, -1.0, 0.5], "inconclusive", "contains 0"),
+    (PAIRED_RED, [0.40, 0.45, 0.42], "reproduced", "reduction"),
+    (PAIRED_RED, [0.05, 0.1, 0.08], "not reproduced", "other side"),
+    (PAIRED_RED, [0.1, 0.4, 0.25], "inconclusive", "contains"),
+    (TREND_DOWN, [[0.9, 0.7, 0.4, 0.1]] * 3 + [[0.8, 0.75, 0.3, 0.0]] * 2, "reproduced", "tau CI"),
+    (TREND_DOWN, [[0.1, 0.4, 0.7, 0.9]] * 5, "not reproduced", "other side"),
+    (TREND_DOWN, [[0.3, 0.2, 0.35, 0.25], [0.2, 0.3, 0.25, 0.3], [0.3, 0.3, 0.2, 0.3],
+                  [0.25, 0.35, 0.3, 0.2], [0.2, 0.25, 0.3, 0.35]], "inconclusive", "contains"),
+]
 
 
-def test_verdict_holds():
-    c = _claim("holds", paper_value=None)
-    assert verdict(c, [1, 1, 1]) == "reproduced"
-    assert verdict(c, [1, 0, 1]) == "partly"
-    assert verdict(c, [0, 0]) == "not reproduced"
+@pytest.mark.parametrize("claim, values, expected, word", VERDICT_TABLE)
+def test_verdict_table(claim, values, expected, word):
+    j = judge(claim, {"values": values})
+    assert j["verdict"] == expected, j["rule"]
+    assert word in j["rule"]
+
+
+def test_every_kind_produces_each_of_its_outcomes():
+    produced = {}
+    for claim, values, expected, _ in VERDICT_TABLE:
+        produced.setdefault(claim.kind, set()).add(expected)
+    three = {"reproduced", "not reproduced", "inconclusive"}
+    assert produced == {"close": three, "at_least": three, "at_most": three, "paired": three,
+                        "trend": three, "holds": {"reproduced", "partly", "not reproduced"}}
+
+
+def test_no_values_is_not_yet_run():
+    for claim in (CLOSE, HOLDS, PAIRED_LESS, TREND_DOWN):
+        assert verdict(claim, []) == "not yet run"
+
+
+def test_inconclusive_rows_say_how_many_seeds_would_decide():
+    rule = judge(CLOSE, {"values": [0.87, 0.92, 0.95]})["rule"]
+    assert "about" in rule and "seeds" in rule
+    need = int(rule.split("about ")[1].split()[0])
+    assert need > 3                                    # more than the 3 seeds run
+    assert "cannot decide" in judge(AT_LEAST, {"values": [0.4, 0.5, 0.6]})["rule"]   # mean on the edge
+
+
+def test_paired_direction_needs_the_ci_to_exclude_zero():
+    # a CI of the difference that ends exactly at 0 does not count as a direction
+    c = _c("paired", paper_value=None, arms=["a", "b"], direction="greater")
+    assert verdict(c, [0.0]) == "inconclusive"
+    assert verdict(c, [0.5]) == "reproduced"
+    assert verdict(c, [-0.5]) == "not reproduced"
+
+
+def test_paired_differences_and_reductions():
+    assert paired_differences([1.0, 2.0], [3.0, 2.5]) == [-2.0, -0.5]
+    assert paired_differences([56.0, 30.0], [100.0, 60.0], "reduction") == [0.44, 0.5]
+    with pytest.raises(LedgerError, match="one value per seed"):
+        paired_differences([1.0, 2.0], [1.0])
+    with pytest.raises(LedgerError, match="non-zero baseline"):
+        paired_differences([1.0], [0.0], "reduction")
+
+
+def test_blocked_kendall_tau_matches_scipy_on_one_row_and_ignores_seed_offsets():
+    from scipy import stats as st
+    y = [0.3, 0.1, 0.5, 0.2, 0.05]
+    x = [1, 2, 3, 4, 8]
+    assert blocked_kendall_tau([y], x) == pytest.approx(st.kendalltau(x, y).statistic)
+    # two seeds with the same decreasing shape but very different levels: tau = -1
+    assert blocked_kendall_tau([[0.9, 0.8, 0.7], [0.3, 0.2, 0.1]], [1, 2, 3]) == -1.0
+
+
+def test_trend_statistic_detects_a_trend_and_not_noise():
+    rng = np.random.default_rng(1)
+    conds = [1.0, 2.0, 3.0, 4.0, 8.0]
+    with_trend = np.array([1.0, 0.8, 0.5, 0.2, 0.0]) + rng.normal(0, 0.08, (5, 5))
+    without = 0.3 + rng.normal(0, 0.08, (5, 5))
+    t = trend_statistic(with_trend, conds)
+    assert t["mean"] < -0.6 and t["ci95"][1] < 0 and t["n"] == 5
+    u = trend_statistic(without, conds)
+    assert u["ci95"][0] <= 0 <= u["ci95"][1] and abs(u["mean"]) < 0.3
+    assert trend_statistic(with_trend, conds) == t              # fixed bootstrap seed
+    # rows grouped by seed: the bootstrap resamples seeds, not rows
+    g = trend_statistic(np.vstack([with_trend, with_trend]), conds, groups=list(range(5)) * 2)
+    assert g["n"] == 5
+
+
+def test_negative_claims_need_a_reproduced_positive_control():
+    neg = _c("holds", paper_value=None, control="p1.x.control")
+    assert judge(neg, {"values": [1, 1, 1]}, control_verdict=("reproduced", "5/5"))["verdict"] == "reproduced"
+    j = judge(neg, {"values": [1, 1, 1]}, control_verdict=("partly", "2/5 seeds hold"))
+    assert j["verdict"] == "not testable" and "p1.x.control" in j["rule"] and "partly" in j["rule"]
+    assert judge(neg, {"values": [1, 1, 1]})["verdict"] == "not testable"     # control not measured
+    # X did not fail at all: informative without a control
+    assert judge(neg, {"values": [0, 0, 0]}, control_verdict=("partly", ""))["verdict"] == "not reproduced"
+
+
+def test_untestable_claims_and_protocol_caps():
+    c = _c("holds", paper_value=None, testable=False, reason="cannot fail here")
+    assert judge(c, {"values": [1, 1]}) == {**judge(c, {"values": [1, 1]}), "verdict": "not testable",
+                                           "rule": "cannot fail here"}
+    capped = _c("at_most", threshold=240, cap_param="episodes")
+    assert judge(capped, {"values": [100, 160]}, params={"episodes": 160})["verdict"] == "not testable"
+    assert "episodes = 160" in judge(capped, {"values": [100, 160]}, params={"episodes": 160})["rule"]
+    assert judge(capped, {"values": [100, 120]}, params={"episodes": 400})["verdict"] == "reproduced"
+    assert judge(capped, {"values": [300, 310, 320]}, params={"episodes": 400})["verdict"] == "not reproduced"
+
+
+def test_consistency_checks_and_paper_inconsistencies():
+    chk = _c("close", rel_tol=0.1, paper_value=1.5, role="consistency_check")
+    assert verdict(chk, [1.5, 1.49, 1.51]) == "consistent"
+    assert verdict(chk, [3.0, 3.1]) == "not consistent"
+    assert verdict(chk, [1.0, 2.0, 1.5]) == "inconclusive"
+    inc = _c("at_most", threshold=10.0, role="paper_inconsistent", computation="statics give 98 mm")
+    j = judge(inc, {"values": [97.9]})
+    assert j["verdict"] == "paper inconsistent" and "98 mm" in j["rule"]
+    assert verdict(inc, [5.0]) == "reproduced"
 
 
 def test_record_rejects_unknown_and_foreign_claims(tmp_path, claims_file):
@@ -89,23 +233,64 @@ def test_record_rejects_unknown_and_foreign_claims(tmp_path, claims_file):
 def test_record_collect_and_report(tmp_path, claims_file):
     led = Ledger("04_passive_compliance", tmp_path, params={"seeds": 3}, claims_path=claims_file)
     entry = led.record("p3.table2.success_1x", [1.0, 0.96, 0.98], figure="table2.png")
-    assert entry["verdict"] == "reproduced" and entry["n"] == 3
+    assert entry["verdict"] == "reproduced" and entry["n"] == 3 and "inside" in entry["rule"]
     led.record("p3.fig5.cost_drops", [True, True, False])
+    led.record("p3.fig8.no_convergence_100x", [True, True, True])
+    pe = led.record_paired("p3.table2.fewer_at_2x", [0.9, 0.8, 0.85], [0.5, 0.55, 0.4])
+    assert pe["values"] == pytest.approx([0.4, 0.25, 0.45]) and pe["arms"]["2x"] == [0.5, 0.55, 0.4]
+    assert pe["verdict"] == "reproduced"
+    te = led.record("p3.table2.decreases", [[0.9, 0.5, 0.1], [0.8, 0.6, 0.0], [0.7, 0.2, 0.1]])
+    assert te["verdict"] == "reproduced" and te["mean"] == -1.0 and te["conditions"] == [1.0, 2.0, 4.0]
+    led.record("p3.sec5b.noise_force_error", [1.49, 1.48, 1.5])
     on_disk = json.loads((tmp_path / "claims" / "04_passive_compliance.json").read_text())
     assert on_disk["claims"]["p3.table2.success_1x"]["values"] == [1.0, 0.96, 0.98]
     merged = collect(tmp_path, claims_file)
-    assert merged["claims"]["p3.fig5.cost_drops"]["verdict"] == "partly"
-    assert merged["claims"]["p1.table1.accuracy"]["verdict"] == "not yet run"
-    assert merged["claims"]["p1.table1.accuracy"]["values"] == []
+    mc = merged["claims"]
+    assert mc["p3.fig5.cost_drops"]["verdict"] == "partly"
+    assert mc["p3.fig8.no_convergence_100x"]["verdict"] == "not testable"   # control only partly
+    assert mc["p3.sec5b.noise_force_error"]["verdict"] == "consistent"
+    assert mc["p1.table1.accuracy"]["verdict"] == "not yet run"
+    assert mc["p1.table1.accuracy"]["values"] == []
+    assert all(e["verdict"] in VERDICTS and (e["n"] == 0) == (e["verdict"] == "not yet run")
+               for e in mc.values())
     assert merged["runs"] == {"04_passive_compliance": {"seeds": 3}}
+    counts = verdict_counts(merged, "p3")
+    assert counts["reproductions"]["reproduced"] == 3 and counts["reproductions"]["partly"] == 1
+    assert counts["reproductions"]["not testable"] == 1
+    assert counts["consistency_checks"] == {"consistent": 1, "inconclusive": 0, "not consistent": 0,
+                                            "not yet run": 0}
     claims_json, report = write_report(tmp_path, claims_file)
     text = report.read_text()
     assert "| `p3.table2.success_1x` success at 1x | Table II | 100% | 98% ± " in text
     assert "[png](figures/04_passive_compliance/table2.png)" in text
     assert "2/3 seeds" in text and "not yet run" in text
+    assert "Summary: 5 claims: reproduced 3, partly 1, not testable 1; 1 consistency checks " \
+           "(not counted): consistent 1." in text
+    assert "Summary: 1 claims: not yet run 1." in text                     # p1
+    assert "Consistency checks of p3" in text and "1x > 2x" in text and "τ = -1" in text
     first = claims_json.read_bytes()
     write_report(tmp_path, claims_file)
     assert claims_json.read_bytes() == first                 # no timestamps: byte-identical
+
+
+def test_record_checks_the_shape_of_each_kind(tmp_path, claims_file):
+    led = Ledger("04_passive_compliance", tmp_path, claims_path=claims_file)
+    with pytest.raises(LedgerError, match="use record_paired"):
+        led.record("p3.table2.fewer_at_2x", [0.1, 0.2])
+    with pytest.raises(LedgerError, match="not paired: use record"):
+        led.record_paired("p3.table2.success_1x", [1.0], [0.9])
+    with pytest.raises(LedgerError, match="rows of 3 values"):
+        led.record("p3.table2.decreases", [0.9, 0.5, 0.1])
+    with pytest.raises(LedgerError, match="conditions/groups are for trend claims"):
+        led.record("p3.table2.success_1x", [1.0], conditions=[1, 2])
+
+
+def test_paper_value_reads_the_claims_file(claims_file):
+    assert paper_value("p1.table1.accuracy", claims_file) == 0.79
+    with pytest.raises(LedgerError, match="unknown claim id 'p1.nope'"):
+        paper_value("p1.nope", claims_file)
+    with pytest.raises(LedgerError, match="no numeric paper_value"):
+        paper_value("p3.fig5.cost_drops", claims_file)
 
 
 def test_notebook_table_lists_only_its_own_claims(tmp_path, claims_file):
@@ -121,14 +306,33 @@ def test_notebook_table_lists_only_its_own_claims(tmp_path, claims_file):
     (lambda d: d["claims"][0]["compare"].pop("tol"), "needs tol or rel_tol"),
     (lambda d: d["claims"][0].pop("source"), "lacks field 'source'"),
     (lambda d: d["claims"][0].update(id="q3.x"), "must start with p1, p2 or p3"),
+    (lambda d: d["claims"][0].update(colour="red"), "unknown field 'colour'"),
+    (lambda d: d["claims"][0]["compare"].update(threshold=3), "unknown compare field 'threshold'"),
+    (lambda d: d["claims"][0]["compare"].update(tol=-0.1), "compare.tol must be a positive number"),
+    (lambda d: d["claims"][2]["compare"].pop("threshold"), "needs compare.threshold"),
+    (lambda d: d["claims"][4]["compare"].update(direction="up"), "direction must be greater or less"),
+    (lambda d: d["claims"][4]["compare"].update(arms=["1x"]), "arms must be two names"),
+    (lambda d: d["claims"][4]["compare"].update(measure="ratio"), "measure must be difference or reduction"),
+    (lambda d: d["claims"][5]["compare"].update(conditions=[1]), "at least two distinct numbers"),
+    (lambda d: d["claims"][5]["compare"].update(direction="greater"), "increasing or decreasing"),
+    (lambda d: d["claims"][5]["compare"].pop("over"), "needs compare.over"),
+    (lambda d: d["claims"][0].update(role="anecdote"), "role 'anecdote'"),
+    (lambda d: d["claims"][0].update(role="paper_inconsistent"), "needs a computation"),
+    (lambda d: d["claims"][0].update(testable=False), "needs a reason"),
+    (lambda d: d["claims"][0].update(testable="no", reason="x"), "testable must be true or false"),
+    (lambda d: d["claims"][3].update(control="p3.nope"), "names control 'p3.nope', which is not a claim"),
+    (lambda d: d["claims"][3].update(control="p1.table1.accuracy"), "must be another claim of notebook 04"),
+    (lambda d: d["claims"][1].update(control="p3.fig8.no_convergence_100x"), "needs a control itself"),
+    (lambda d: d["claims"][2]["compare"].update(cap_param="episodes"), "unknown compare field 'cap_param'"),
 ])
 def test_malformed_claims_file(tmp_path, mutate, message):
     doc = json.loads(json.dumps(CLAIMS))
     mutate(doc)
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(doc))
-    with pytest.raises(LedgerError, match=message):
+    with pytest.raises(LedgerError, match=message) as err:
         load_claims(path)
+    assert "\n" not in str(err.value)                                    # one-line messages
 
 
 def test_missing_claims_file(tmp_path):

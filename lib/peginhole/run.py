@@ -99,16 +99,25 @@ class Run:
         self.data_dir.mkdir(parents=True, exist_ok=True)
         return self.data_dir / name
 
-    def record(self, claim_id: str, values, *, figure: str | None = None, note: str = ""):
-        """Record per-seed ``values`` for ``claim_id`` in the ledger (see :class:`Ledger`)."""
-        if figure and not figure.endswith((".png", ".gif")):
-            figure = f"{figure}.png"
-        return self.ledger.record(claim_id, values, figure=figure, note=note)
+    def record(self, claim_id: str, values, *, figure: str | None = None, note: str = "",
+               conditions=None, groups=None):
+        """Record per-seed ``values`` for ``claim_id`` in the ledger (see :meth:`Ledger.record`;
+        a trend claim takes one row per seed over ``conditions``)."""
+        return self.ledger.record(claim_id, values, figure=_png(figure), note=note,
+                                  conditions=conditions, groups=groups)
+
+    def record_paired(self, claim_id: str, a, b, *, figure: str | None = None, note: str = ""):
+        """Record a paired claim: arm A's and arm B's value per seed (see :meth:`Ledger.record_paired`)."""
+        return self.ledger.record_paired(claim_id, a, b, figure=_png(figure), note=note)
 
     def ledger_table(self):
         """This notebook's claims, paper beside ours, as Markdown for display."""
         from IPython.display import Markdown
         return Markdown(self.ledger.table())
+
+
+def _png(figure: str | None) -> str | None:
+    return f"{figure}.png" if figure and not figure.endswith((".png", ".gif")) else figure
 
 
 def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
