@@ -1,8 +1,10 @@
 # The claim ledger: every quantitative or qualitative claim that the three reproduced papers
 # make about their results (table cells, figures, stated reductions, "converges after N",
-# "X succeeds where Y fails"), written by hand from the plain-text copies in
-# /work/shared/papers/. Loaded by peginhole.ledger.load_claims(); notebooks record measured
-# values (one per seed) against these ids with Run.record(claim_id, values).
+# "X succeeds where Y fails"), written by hand from the papers' plain-text copies (the files
+# named under papers: below). Loaded by peginhole.ledger.load_claims(); notebooks record
+# measured values against these ids with Run.record(claim_id, values) or
+# Run.record_paired(claim_id, a, b); code and plots read the papers' numbers from here with
+# peginhole.ledger.paper_value(claim_id).
 #
 # Ids: <paper>.<source>.<what>, lowercase [a-z0-9_] parts joined by dots.
 #   <paper>  p1 = Zou et al. (000), p2 = Hou et al. FLDVTSP-RL (001), p3 = passive compliance (002)
@@ -12,14 +14,35 @@
 # Notebooks: p1 -> "01" (searching phase, III-A/IV-A) or "02" (inserting phase and entire
 #   process, III-B/IV-B/IV-C); p2 -> "03"; p3 -> "04".
 #
+# Fields of a claim: id, notebook, source, claim, paper_value, unit, compare, note, and
+#   role        reproduction (default) | consistency_check (follows from our own model's
+#               definitions: reported apart, never counted as a reproduction) |
+#               paper_inconsistent (the paper's own numbers contradict its statement; needs
+#               computation: the calculation, shown in the report)
+#   control     <claim id> of the positive control a negative claim ("X fails", "does not
+#               converge", a 0% cell) needs: the same measurement succeeding where the paper
+#               says it should, in the same notebook
+#   testable    false (with reason) for a claim that cannot fail under the run's protocol
+#
+# Comparison kinds (compare.kind); the verdict rules are in peginhole.ledger and the README:
+#   close       paper_value +- tol (absolute) or rel_tol (relative); the whole CI must lie in the band
+#   at_least / at_most   threshold; cap_param (at_most): the run parameter that bounds the
+#               measured value, so that the claim is not testable unless it exceeds the threshold
+#   holds       one boolean per seed (>= 80% of seeds reproduce, <= 20% refute)
+#   paired      "A beats B": arms [A, B], direction greater | less, measure difference (A - B,
+#               default) | reduction ((B - A) / |B|), threshold (default 0); both arms per seed
+#   trend       over <condition>, conditions [values], direction increasing | decreasing; one row
+#               of values per seed over the conditions, judged by a pooled Kendall tau
+#
 # Units and conventions:
 #   - success rates as fractions in [0, 1] (90% -> 0.9), unit "fraction";
 #   - reductions / improvements as fractions of the baseline, (baseline - ours) / baseline
 #     (18% fewer steps -> 0.18), unit "fraction";
 #   - other quantities in the unit the paper states them in (mm, deg, N, Nm, s, steps,
-#     episodes); the unit field names it. (The library's APIs are SI; the notebook converts.)
-#   - qualitative claims: compare kind "holds", paper_value null; the notebook records 1/0
-#     per seed for whether the claim holds in that seed.
+#     episodes); the unit field names it (for paired claims: the arms' unit). (The library's
+#     APIs are SI; the notebook converts.)
+#   - qualitative claims: paper_value null; "holds" records 1/0 per seed, "paired" both arms
+#     per seed, "trend" one row per seed.
 #
 # Tolerances (compare.kind close) are chosen for a simulation replication, not a re-run of the
 # authors' hardware or MATLAB code:
@@ -27,9 +50,10 @@
 #     because a 50-test success ratio near 0.5 has a binomial standard error of ~0.07 by itself
 #     (2 SE ~ 0.14) before any run-to-run variation of the learner, which the papers do not report;
 #   - reductions / improvements whose size depends on the simulator (step counts, times) are
-#     "at_least" half the stated value (18% -> threshold 0.09): what a replication can fairly
-#     test is the direction and the rough size, not the exact percentage of a real robot; the
-#     measured percentage is still shown beside the paper's in the report;
+#     "at_least" half the stated value (18% -> threshold 0.09; for paired reductions the same
+#     threshold): what a replication can fairly test is the direction and the rough size, not
+#     the exact percentage of a real robot; the measured percentage is still shown beside the
+#     paper's in the report;
 #   - "converges after N episodes" is "at_most" 1.5 N: converging sooner in a cleaner
 #     simulator does not contradict the claim, converging much later does;
 #   - analytic or near-analytic quantities (noise-induced error bounds, model statics) get a
@@ -64,6 +88,12 @@ claims:
     paper_value: 10.0
     unit: mm
     compare: {kind: at_most, threshold: 10.0}
+    role: paper_inconsistent
+    computation: >-
+      Table I statics for the horizontally stretched arm, small angles, point masses at the
+      link tips (0.5, 0.5, 0.1 kg at 0.3, 0.6, 0.65 m), g = 9.81 m/s^2: joint torques 5.05,
+      1.81, 0.05 Nm over K = 50, 20, 5 Nm/rad give spring deflections 0.101, 0.091, 0.010 rad;
+      tip sag = 0.101 x 0.65 + 0.091 x 0.35 + 0.010 x 0.05 m = 98 mm, not < 10 mm.
     note: >-
       A design statement ("selected for a manipulator to have less than 10mm deflection by
       gravity when it is fully stretched horizontally"), checkable by statics with Table I.
@@ -166,6 +196,7 @@ claims:
     paper_value: 0.0
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    control: p3.table2.success_1x
   - id: p3.table2.success_8x
     notebook: "04"
     source: "Table II"
@@ -173,28 +204,31 @@ claims:
     paper_value: 0.0
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    control: p3.table2.success_1x
   - id: p3.table2.success_decreases_with_stiffness
     notebook: "04"
     source: "Table II / Section V-A"
-    claim: "Success ratio does not increase as stiffness goes 1x, 2x, 3x, 4x, 8x"
+    claim: "Success ratio decreases as stiffness goes 1x, 2x, 3x, 4x, 8x"
     paper_value: null
     unit: ""
-    compare: {kind: holds}
+    compare: {kind: trend, over: stiffness, conditions: [1, 2, 3, 4, 8], direction: decreasing}
     note: >-
-      Section V-A's title claim "performance degradation with stiffer springs". Per seed: 1
-      if the five success ratios are non-increasing with stiffness, allowing 0.05 of
-      evaluation noise between neighbours (stated in the notebook).
+      Section V-A's title claim "performance degradation with stiffer springs". One row per
+      seed: the five Table II success ratios (50 tests each); judged by the pooled Kendall
+      tau over seeds x stiffnesses with its seed-bootstrap CI (module docstring of
+      peginhole.ledger).
   - id: p3.fig8.slower_learning_with_stiffness
     notebook: "04"
     source: "Fig. 8 / Section V-A"
     claim: "Learning is slower as the stiffness increases"
     paper_value: null
     unit: ""
-    compare: {kind: holds}
+    compare: {kind: trend, over: stiffness, conditions: [1, 2, 3, 4, 8], direction: increasing}
     note: >-
-      Fig. 8 is missing from the text. Per seed: 1 if the number of trials the cost needs to
-      fall to a fixed fraction of its initial value is non-decreasing over 1x, 2x, 3x, 4x, 8x
-      (a stiffness that never gets there counts as 300+); the notebook states the fraction.
+      Fig. 8 is missing from the text. One row per seed: the number of trials the running
+      mean (10 trials) of the cost needs to fall to 60% of its first value, at 1x, 2x, 3x,
+      4x, 8x (a stiffness that never gets there counts as the number of trials run); judged
+      by the pooled Kendall tau over seeds x stiffnesses.
   - id: p3.fig8.no_convergence_100x
     notebook: "04"
     source: "Fig. 8 / Section V-A"
@@ -202,10 +236,13 @@ claims:
     paper_value: null
     unit: ""
     compare: {kind: holds}
+    control: p3.fig5.learning_curve_converges
     note: >-
       The 100x arm appears only in the text and Fig. 8, not in Table II. Per seed: 1 if the
       cost of the last 50 trials is not clearly below the first 50 (the notebook states its
-      test, the same one as p3.fig5.learning_curve_converges with the verdict inverted).
+      test, the same one as p3.fig5.learning_curve_converges with the verdict inverted). A
+      negative claim: it counts only if the same test finds convergence at the original
+      stiffness (the positive control).
   - id: p3.sec5a.small_gap_success
     notebook: "04"
     source: "Section V-A"
@@ -225,6 +262,7 @@ claims:
     paper_value: 17.0
     unit: mm
     compare: {kind: close, rel_tol: 0.25}
+    role: consistency_check
     note: >-
       Noise is added to "all the encoders" and clipped at 2 sigma_n; read sigma_n in rad on
       the joint-angle and spring-displacement encoders. The worst case depends on the arm's
@@ -238,6 +276,7 @@ claims:
     paper_value: 3.5
     unit: deg
     compare: {kind: close, rel_tol: 0.15}
+    role: consistency_check
     note: >-
       With three joints each off by at most 2 sigma_n = 0.02 rad the peg angle is off by at
       most 0.06 rad = 3.44 deg, which matches the stated 3.5 deg; rel_tol 0.15 covers whether
@@ -249,6 +288,7 @@ claims:
     paper_value: 1.5
     unit: Nm
     compare: {kind: close, rel_tol: 0.15}
+    role: consistency_check
     note: >-
       Read as the error of the force measure |k1 phi1| + |k2 phi2| + |k3 phi3| of the cost
       function: (50 + 20 + 5) Nm/rad x 0.02 rad = 1.5 Nm exactly at the 2 sigma_n clip.
@@ -259,6 +299,7 @@ claims:
     paper_value: null
     unit: ""
     compare: {kind: holds}
+    role: consistency_check
     note: "Per seed: 1 if the maximum errors at sigma_n = 0.02 and 0.04 are within 20% of 2x and 4x those at 0.01."
   - id: p3.table3.success_sigma001_1x
     notebook: "04"
@@ -282,6 +323,7 @@ claims:
     paper_value: 0.0
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    control: p3.table3.success_sigma001_1x
     note: "0% here although the same arm reaches 50% without noise (Table II)."
   - id: p3.table3.success_sigma001_4x
     notebook: "04"
@@ -290,6 +332,7 @@ claims:
     paper_value: 0.0
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    control: p3.table3.success_sigma001_1x
   - id: p3.table3.success_sigma002_1x
     notebook: "04"
     source: "Table III"
@@ -324,26 +367,28 @@ claims:
   - id: p3.table3.compliance_more_robust
     notebook: "04"
     source: "Table III / Section V-B"
-    claim: "At every noise level the softer arm succeeds at least as often as the stiffer ones (1x >= 2x >= 3x >= 4x)"
+    claim: "At every noise level the softer arm succeeds more often than the stiffer ones"
     paper_value: null
     unit: ""
-    compare: {kind: holds}
+    compare: {kind: trend, over: stiffness, conditions: [1, 2, 3, 4], direction: decreasing}
     note: >-
-      "passive compliance also provides with more robustness to noise". Per seed: 1 if the
-      success ratios are non-increasing with stiffness at each sigma_n that was run,
-      allowing 0.05 of evaluation noise between neighbours.
+      "passive compliance also provides with more robustness to noise". One row per seed and
+      noise level (rows grouped by seed): the success ratios at 1x, 2x, 3x, 4x stiffness;
+      the pooled Kendall tau counts only pairs inside one row, so the noise levels'
+      different success levels do not count as a trend.
   - id: p3.table3.success_2x_drops_with_noise
     notebook: "04"
     source: "Table III / Section V-B"
-    claim: "The 2x arm's success ratio falls as the noise grows from 0.01 to 0.02 to 0.04, while the original arm stays high"
+    claim: "The 2x arm's success ratio falls as the noise grows from 0.01 to 0.02 to 0.04"
     paper_value: null
     unit: ""
-    compare: {kind: holds}
+    compare: {kind: trend, over: noise, conditions: [0.01, 0.02, 0.04], direction: decreasing}
     note: >-
       "The second robot also shows robust success ratios though it decrease rapidly as noise
-      increases"; "default stiffness shows almost perfect performance regardless of the size
-      of noise". Per seed: 1 if the 2x ratios are strictly decreasing over the three noise
-      levels and the 1x ratio is >= 0.8 at every level.
+      increases". One row per seed: the 2x success ratios at sigma_n = 0.01, 0.02, 0.04. The
+      other half of the sentence ("default stiffness shows almost perfect performance
+      regardless of the size of noise") is the three original-stiffness cells
+      p3.table3.success_sigma00*_1x.
   - id: p3.table4.success_10hz_1x
     notebook: "04"
     source: "Table IV"
@@ -371,15 +416,15 @@ claims:
   - id: p3.table4.slower_sampling_degrades_stiffer
     notebook: "04"
     source: "Table IV / Section V-C"
-    claim: "At 10 Hz the original arm keeps its success ratio while the 2x and 3x arms degrade relative to 100 Hz"
+    claim: "At 10 Hz control the 2x and 3x arms succeed less often than at 100 Hz"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
+    unit: fraction
+    compare: {kind: paired, arms: [10 Hz, 100 Hz], direction: less}
     note: >-
-      Per seed: 1 if the 1x ratio at 10 Hz is >= 0.9 and the 2x and 3x ratios at 10 Hz are
-      no higher than at 100 Hz (Table II) plus 0.05. The paper calls the drop "slightly
-      degraded", although its numbers are 0.9 -> 0.58 for 2x and 0.5 -> 0.46 for 3x; the
-      test checks only the direction.
+      Per seed: the success ratio at 10 Hz (Table IV) and at 100 Hz (Table II), each the
+      mean of the 2x and 3x arms, as a paired comparison. The paper calls the drop "slightly
+      degraded", although its numbers are 0.9 -> 0.58 for 2x and 0.5 -> 0.46 for 3x. That
+      the original arm keeps its ratio at 10 Hz is the claim p3.table4.success_10hz_1x.
 
   # ======================================================================================
   # p1: Zou et al. (paper 000), searching phase (III-A, IV-A) -> notebook 01
@@ -546,13 +591,14 @@ claims:
     claim: "Fuzzy Q-learning converges after about 160 training episodes"
     paper_value: 160
     unit: episodes
-    compare: {kind: at_most, threshold: 240}
+    compare: {kind: at_most, threshold: 240, cap_param: episodes}
     note: >-
-      "the algorithm rapidly converged after 160 episodes". Threshold 1.5 x 160 (see header).
-      Convergence episode: the first episode after which a moving average of assembly steps
-      stays within a band of its final value; the notebook states the window and band.
-      The notebook trains 160 episodes per seed, so a value of 160 means "not converged
-      within the training" rather than convergence at 160.
+      "the algorithm rapidly converged after 160 episodes". Threshold 1.5 x 160 (see
+      header). Convergence episode: the first episode after which a moving average of
+      assembly steps stays within a band of its final value; the notebook states the window
+      and band. The measured episode cannot exceed the number of episodes trained, so with
+      160 training episodes the claim cannot fail (not testable, cap_param); training past
+      240 episodes would make it testable.
   - id: p1.fig10.steps_reduction
     notebook: "02"
     source: "Fig. 10 / Section IV-B"
@@ -591,33 +637,51 @@ claims:
     source: "Fig. 11 / Section IV-B"
     claim: "The learned variable-damping policy needs fewer assembly steps than the constant impedance controller"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
-    note: "Same start pose as in training. Per seed: 1 if the learned policy's step count is below the constant controller's."
+    unit: steps
+    compare: {kind: paired, arms: [learned, constant], direction: less}
+    note: >-
+      Same start pose as in training. Per seed: the assembly steps of the learned policy and
+      of the constant controller, as a paired comparison (a failed run counts with the
+      50-step cap).
   - id: p1.fig11.smaller_force_than_constant
     notebook: "02"
     source: "Fig. 11 / Section IV-B"
     claim: "The learned policy inserts with smaller contact forces than the constant impedance controller"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
-    note: "Per seed: 1 if the peak |F| (translational contact force) of the learned policy is below the constant controller's."
+    unit: N
+    compare: {kind: paired, arms: [learned, constant], direction: less}
+    note: >-
+      Per seed: the peak |F| (translational contact force) of the learned policy and of the
+      constant controller, as a paired comparison.
   - id: p1.fig11.smaller_torque_than_constant
     notebook: "02"
     source: "Fig. 11 / Section IV-B"
     claim: "The learned policy inserts with smaller contact torques than the constant impedance controller"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
-    note: "Per seed: 1 if the peak |M| (contact moment) of the learned policy is below the constant controller's."
+    unit: Nm
+    compare: {kind: paired, arms: [learned, constant], direction: less}
+    note: >-
+      Per seed: the peak |M| (contact moment) of the learned policy and of the constant
+      controller, as a paired comparison.
   - id: p1.fig12.larger_contact_at_new_pose
     notebook: "02"
     source: "Fig. 12 / Section IV-B"
-    claim: "A larger initial rotation about x than in training leads to larger contact forces and torques"
+    claim: "A larger initial rotation about x than in training leads to larger contact forces"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
-    note: "Per seed: 1 if the learned policy's peak force and peak torque are larger from the new pose than from the training pose."
+    unit: N
+    compare: {kind: paired, arms: [new pose, training pose], direction: greater}
+    note: >-
+      Per seed: the learned policy's peak |F| from the new pose and from the training pose,
+      as a paired comparison. The torques of the same sentence are
+      p1.fig12.larger_torque_at_new_pose.
+  - id: p1.fig12.larger_torque_at_new_pose
+    notebook: "02"
+    source: "Fig. 12 / Section IV-B"
+    claim: "A larger initial rotation about x than in training leads to larger contact torques"
+    paper_value: null
+    unit: Nm
+    compare: {kind: paired, arms: [new pose, training pose], direction: greater}
+    note: "Per seed: the learned policy's peak |M| from the new pose and from the training pose, as a paired comparison."
   - id: p1.fig12.constant_fails_new_pose
     notebook: "02"
     source: "Fig. 12 / Section IV-B"
@@ -625,10 +689,12 @@ claims:
     paper_value: null
     unit: ""
     compare: {kind: holds}
+    control: p1.fig11.constant_impedance_succeeds
     note: >-
       Failure = goal depth (36 mm) not reached within the 50-step cap, or jamming / a force
       beyond the safety bound. The paper does not give the new angle; the notebook states
-      the one it uses and that it is fixed before looking at the results.
+      the one it uses and that it is fixed before looking at the results. A negative claim:
+      its positive control is the same controller succeeding from the training pose.
   - id: p1.fig12.learned_succeeds_new_pose
     notebook: "02"
     source: "Fig. 12 / Section IV-B"
@@ -657,7 +723,7 @@ claims:
   # Real ABB robot, dual peg-in-hole: peg 29.96 mm, hole 30.00 mm (0.04 mm clearance), axes
   # 200 mm apart, three chamfer sizes; safety threshold [80 N, 5 Nm]; episodes capped at 200
   # steps (Fig. 14 text). Initial position "uniform within [-0.03, 0.03] mm" (ambiguous next
-  # to the 0.04 mm clearance, see /work/shared/papers/README.md), orientation within +-0.5 deg;
+  # to the 0.04 mm clearance, see the papers' README), orientation within +-0.5 deg;
   # the notebook states its reading. RL: 100 training episodes each, then 30 evaluation runs
   # of the learned policy (100 for Fig. 19). "Assembly time" is read as steps per episode at
   # a fixed control period; reductions are ratios, so the unit cancels.
@@ -669,12 +735,13 @@ claims:
     source: "Fig. 7 / Section IV-B"
     claim: "F/T signals from random initial poses are more complicated than from a fixed initial pose"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
+    unit: normalized
+    compare: {kind: paired, arms: [random pose, fixed pose], direction: greater}
     note: >-
-      Data collection with the behaviour policy (19), 1000 steps. Per seed: 1 if the
+      Data collection with the behaviour policy (19), 1000 steps. Per seed, both arms: the
       across-episode spread (standard deviation at equal step index, averaged over the six
-      channels) of the F/T signals is larger with random initial poses than with a fixed one.
+      channels) of the F/T signals with random initial poses and with a fixed one, recorded
+      with record_paired.
   - id: p2.fig8.hit_force_prediction_error
     notebook: "03"
     source: "Fig. 8 / Section IV-B"
@@ -694,22 +761,25 @@ claims:
     paper_value: 25
     unit: steps
     compare: {kind: close, rel_tol: 0.05}
+    role: consistency_check
     note: >-
       "when gamma = 0.96, the true value of learned predictions is equal to the time scale
-      25", i.e. T = 1 / (1 - gamma) from gamma = 1 - 1/T of Section II-B. A definitional
-      check: the notebook measures the time scale its GVF code uses (e.g. the true return of
-      a constant unit cumulant with that gamma) rather than typing 1/(1 - 0.96).
+      25", i.e. T = 1 / (1 - gamma) from gamma = 1 - 1/T of Section II-B. It follows from
+      the definitions, so it is a consistency check of our GVF code (e.g. the true return of
+      a constant unit cumulant with that gamma), not a reproduction.
   - id: p2.fig9.small_gamma_more_accurate
     notebook: "03"
     source: "Fig. 9 / Section IV-B"
     claim: "Predictions with a smaller discount rate are learned more accurately than those with a larger one"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
+    unit: normalized
+    compare: {kind: trend, over: discount rate, direction: increasing}
     note: >-
       Event cumulant (21) ('pegs hit the holes') at four discount rates (the paper does not
-      list them; the notebook states its four). Per seed: 1 if the normalised RMSE (error
-      divided by the true return's scale 1/(1 - gamma)) increases with gamma.
+      list them; the notebook states its four and passes them as the trend's conditions).
+      One row per seed: the normalised RMSE (error divided by the true return's scale 1/(1 -
+      gamma)) at each discount rate; the claim is that it increases with gamma (pooled
+      Kendall tau).
   - id: p2.fig10.offpolicy_prediction_error_pi1
     notebook: "03"
     source: "Fig. 10(a) / Section IV-B"
@@ -725,52 +795,57 @@ claims:
     source: "Fig. 10(b) / Section IV-B"
     claim: "The prediction error is larger for target policy pi2 (23), which is further from the behaviour policy, than for pi1"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
-    note: "Per seed: 1 if the RMSE for pi2 exceeds that for pi1 (same data, same learner)."
+    unit: normalized
+    compare: {kind: paired, arms: [pi2, pi1], direction: greater}
+    note: >-
+      Per seed, both arms: the RMSE for pi2 and for pi1 (same data, same learner), recorded
+      with record_paired.
   - id: p2.fig11.time_reduction_dqn
     notebook: "03"
     source: "Fig. 11(b) / Section IV-C1 / Abstract"
     claim: "FLDVTSP-DQN decreases the assembly time by about 44% compared with DQN"
     paper_value: 0.44
     unit: fraction
-    compare: {kind: at_least, threshold: 0.22}
+    compare: {kind: paired, arms: [FLDVTSP-DQN, DQN], direction: greater, measure: reduction, threshold: 0.22}
     note: >-
-      Measured as (DQN steps - FLDVTSP-DQN steps) / DQN steps, means over the 30 evaluation
+      Per seed, both arms: the mean steps of FLDVTSP-DQN and of DQN over the 30 evaluation
       runs after 100 training episodes each (the paper's Fig. 11 axis "episode assembly
       time" could also mean the training curve; we use the 30 evaluation runs that the text
-      describes just before it). at_least half the stated value (header). A failed run
-      counts with the 200-step cap.
+      describes just before it); a failed run counts with the 200-step cap. The ledger forms
+      the per-seed reduction (DQN - FLDVTSP-DQN) / DQN; at least half the stated value
+      (header).
   - id: p2.fig11.more_reward_dqn
     notebook: "03"
     source: "Fig. 11(a) / Section IV-C1"
     claim: "FLDVTSP-DQN obtains more reward per episode than DQN"
     paper_value: null
     unit: ""
-    compare: {kind: holds}
-    note: "Per seed: 1 if the mean episode reward (11) over the evaluation runs is higher for FLDVTSP-DQN."
+    compare: {kind: paired, arms: [FLDVTSP-DQN, DQN], direction: greater}
+    note: >-
+      Per seed, both arms: the mean episode reward (11) over the evaluation runs of FLDVTSP-
+      DQN and of DQN.
   - id: p2.fig12.deeper_insertion_dqn
     notebook: "03"
     source: "Fig. 12(a) / Fig. 13 / Section IV-C1"
     claim: "FLDVTSP-DQN reaches a deeper average insertion depth than DQN"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
+    unit: mm
+    compare: {kind: paired, arms: [FLDVTSP-DQN, DQN], direction: greater}
     note: >-
       "FLDVTSP-DQN can achieve an average deeper insertion depth"; compared at equal step
-      counts (the depth trajectories of Fig. 12(a)). Per seed: 1 if the mean depth over the
-      30 runs, averaged over the step index, is larger for FLDVTSP-DQN.
+      counts (the depth trajectories of Fig. 12(a)). Per seed, both arms: the mean depth
+      over the 30 runs, averaged over the step index.
   - id: p2.fig12.narrower_action_space_dqn
     notebook: "03"
     source: "Fig. 12(b) / Section IV-C1"
     claim: "FLDVTSP-DQN explores a narrower region of the action space than DQN"
     paper_value: null
     unit: ""
-    compare: {kind: holds}
+    compare: {kind: paired, arms: [FLDVTSP-DQN, DQN], direction: less}
     note: >-
       The paper shows a t-SNE picture. We measure the spread of the executed Cartesian
-      commands u_t (e.g. the trace of their covariance) during training, not t-SNE, and
-      record 1 per seed if it is smaller for FLDVTSP-DQN.
+      commands u_t (e.g. the trace of their covariance) during training, not t-SNE; per
+      seed, both arms.
   - id: p2.fig13.within_safety_dqn
     notebook: "03"
     source: "Fig. 13 / Section IV-C1"
@@ -794,46 +869,61 @@ claims:
     paper_value: null
     unit: ""
     compare: {kind: holds}
-    note: "The \"X succeeds where Y fails\" claim with p2.fig14.success_tight_fldvtsp_dqn. Per seed: 1 if DQN's success rate over the 30 runs is below 1."
+    control: p2.fig14.success_tight_fldvtsp_dqn
+    note: >-
+      The "X succeeds where Y fails" claim with p2.fig14.success_tight_fldvtsp_dqn, which is
+      its positive control (the same success measurement at the same clearance). Per seed: 1
+      if DQN's success rate over the 30 runs is below 1.
   - id: p2.fig14.less_time_tight_dqn
     notebook: "03"
     source: "Fig. 14(b) / Section IV-C1"
     claim: "With the tight clearance FLDVTSP-DQN completes the assembly in less time than DQN"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
-    note: "No percentage is given for DQN at the tight clearance. Per seed: 1 if the mean steps (failures at the cap) are fewer for FLDVTSP-DQN."
+    unit: steps
+    compare: {kind: paired, arms: [FLDVTSP-DQN, DQN], direction: less}
+    note: >-
+      No percentage is given for DQN at the tight clearance. Per seed, both arms: the mean
+      steps (failures at the cap).
   - id: p2.fig15.time_reduction_ddpg
     notebook: "03"
     source: "Fig. 15(b) / Section IV-C2 / Abstract"
     claim: "FLDVTSP-DDPG decreases the assembly time by about 24% compared with DDPG"
     paper_value: 0.24
     unit: fraction
-    compare: {kind: at_least, threshold: 0.12}
-    note: "Same measure as p2.fig11.time_reduction_dqn (30 evaluation runs, action threshold b = 0.2). at_least half the stated value."
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, DDPG], direction: greater, measure: reduction, threshold: 0.12}
+    note: >-
+      Same measure as p2.fig11.time_reduction_dqn (30 evaluation runs, action threshold b =
+      0.2); per seed both arms' mean steps. At least half the stated value.
   - id: p2.fig15.more_reward_ddpg
     notebook: "03"
     source: "Fig. 15(a) / Section IV-C2"
     claim: "FLDVTSP-DDPG receives more reward per episode than DDPG"
     paper_value: null
     unit: ""
-    compare: {kind: holds}
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, DDPG], direction: greater}
+    note: >-
+      Per seed, both arms: the mean episode reward over the evaluation runs.
   - id: p2.fig16.deeper_insertion_ddpg
     notebook: "03"
     source: "Fig. 16(a) / Section IV-C2"
     claim: "FLDVTSP-DDPG completes the search phase and reaches a deeper insertion depth than DDPG"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
-    note: "Per seed: 1 if FLDVTSP-DDPG finishes the search phase in every evaluation run and its mean depth (as in p2.fig12.deeper_insertion_dqn) is larger."
+    unit: mm
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, DDPG], direction: greater}
+    note: >-
+      Per seed, both arms: the mean depth as in p2.fig12.deeper_insertion_dqn. That FLDVTSP-
+      DDPG finishes the search phase in every run shows in
+      p2.fig18.success_tight_fldvtsp_ddpg and in the notebook.
   - id: p2.fig16.narrower_action_space_ddpg
     notebook: "03"
     source: "Fig. 16(b) / Section IV-C2"
     claim: "FLDVTSP-DDPG explores a narrower region of the action space than DDPG"
     paper_value: null
     unit: ""
-    compare: {kind: holds}
-    note: "Measured as for p2.fig12.narrower_action_space_dqn (spread of executed commands, not t-SNE)."
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, DDPG], direction: less}
+    note: >-
+      Measured as for p2.fig12.narrower_action_space_dqn (spread of executed commands, not
+      t-SNE); per seed, both arms.
   - id: p2.fig17.within_safety_ddpg
     notebook: "03"
     source: "Fig. 17 / Section IV-C2"
@@ -846,9 +936,10 @@ claims:
     source: "Fig. 17 / Section IV-C2"
     claim: "FLDVTSP-DDPG assembles with smaller assembly force than DDPG"
     paper_value: null
-    unit: ""
-    compare: {kind: holds}
-    note: "Per seed: 1 if the mean over runs of the peak |F| is smaller for FLDVTSP-DDPG."
+    unit: N
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, DDPG], direction: less}
+    note: >-
+      Per seed, both arms: the mean over runs of the peak |F|.
   - id: p2.fig18.success_tight_fldvtsp_ddpg
     notebook: "03"
     source: "Fig. 18 / Section IV-C2"
@@ -869,15 +960,19 @@ claims:
     claim: "With the tight clearance FLDVTSP-DDPG decreases the assembly time by about 24.7% compared with DDPG"
     paper_value: 0.247
     unit: fraction
-    compare: {kind: at_least, threshold: 0.12}
-    note: "Same measure as p2.fig15.time_reduction_ddpg at the 0.02 mm clearance. at_least about half the stated value (0.1235 rounded to 0.12)."
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, DDPG], direction: greater, measure: reduction, threshold: 0.12}
+    note: >-
+      Same measure as p2.fig15.time_reduction_ddpg at the 0.02 mm clearance. At least about
+      half the stated value (0.1235 rounded to 0.12).
   - id: p2.fig18.more_reward_tight_ddpg
     notebook: "03"
     source: "Fig. 18(a) / Section IV-C2"
     claim: "With the tight clearance FLDVTSP-DDPG receives more reward than DDPG"
     paper_value: null
     unit: ""
-    compare: {kind: holds}
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, DDPG], direction: greater}
+    note: >-
+      Per seed, both arms: the mean episode reward at the 0.02 mm clearance.
   - id: p2.fig19.fastest_vs_model_based
     notebook: "03"
     source: "Fig. 19 / Section IV-C3"

@@ -105,11 +105,14 @@ def test_success_rate_tolerances_follow_the_header_rule(claims):
 
 
 def test_reductions_are_tested_at_half_the_stated_value(claims):
-    """Header rule: a stated X% reduction/increase is 'at_least' X/2 (rounded to 0.005)."""
+    """Header rule: a stated X% reduction/increase is 'at_least' X/2 (rounded to 0.005); a
+    reduction of one method against another is a paired per-seed reduction with that threshold."""
     changes = [c for c in claims.values() if re.search(r"(reduction|increase)", c.id)]
     assert {"p1.fig10.steps_reduction", "p2.fig11.time_reduction_dqn"} <= {c.id for c in changes}
     for c in changes:
-        assert c.compare["kind"] == "at_least", c.id
+        assert c.compare["kind"] == "at_least" or (
+            c.compare["kind"] == "paired" and c.compare.get("measure") == "reduction"
+            and c.compare["direction"] == "greater"), c.id
         assert abs(c.compare["threshold"] - c.paper_value / 2) <= 0.005, c.id
 
 
@@ -135,3 +138,35 @@ def test_table_cells_are_all_present(claims):
     assert claims["p1.table1.recall_down"].paper_value == 0.91
     assert claims["p3.table3.success_sigma004_1x"].paper_value == 0.82
     assert claims["p3.table4.success_10hz_3x"].paper_value == 0.46
+
+
+def test_negative_claims_name_a_positive_control(claims):
+    """Claims of failure (0% cells, "fails", "does not converge") count only with a control."""
+    negative = [c for c in claims.values()
+                if (c.compare["kind"] == "close" and c.unit == "fraction" and c.paper_value == 0.0)
+                or re.search(r"(fails|no_convergence)", c.id)]
+    assert len(negative) >= 6
+    for c in negative:
+        assert c.control in claims, c.id
+        assert claims[c.control].notebook == c.notebook, c.id
+
+
+def test_rule_classifications_of_known_cases(claims):
+    assert all(claims[f"p3.sec5b.{k}"].role == "consistency_check"
+               for k in ("noise_position_error", "noise_angle_error", "noise_force_error"))
+    assert claims["p2.sec4b.time_scale_gamma096"].role == "consistency_check"
+    grav = claims["p3.sec3a.gravity_deflection_max"]
+    assert grav.role == "paper_inconsistent" and "98 mm" in grav.computation
+    assert claims["p1.fig10.convergence_episodes"].compare["cap_param"] == "episodes"
+    trends = {cid for cid, c in claims.items() if c.compare["kind"] == "trend"}
+    assert {"p3.table2.success_decreases_with_stiffness", "p3.fig8.slower_learning_with_stiffness",
+            "p3.table3.compliance_more_robust"} <= trends
+    # comparisons of two methods are paired, never a per-seed boolean
+    for cid, c in claims.items():
+        if re.search(r"(than_constant|more_reward|smaller_force_ddpg|narrower|less_time)", cid):
+            assert c.compare["kind"] == "paired", cid
+
+
+def test_header_holds_no_machine_path():
+    text = paths.CLAIMS_YAML.read_text(encoding="utf-8")
+    assert "/work/" not in text and "/home/" not in text

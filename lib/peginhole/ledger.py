@@ -25,11 +25,14 @@ over independent seeds (Student t); the *whole* interval decides, never the mean
   (default 0) by its CI, as for ``at_least`` / ``at_most``. With the default threshold the
   direction counts only when the CI of the difference excludes zero.
 - ``trend`` (``over`` a condition such as stiffness, noise or sampling period, ``conditions``
-  the condition values, ``direction: increasing | decreasing``): one pooled rank statistic over
+  the condition values -- in the YAML or passed when recording --, ``direction: increasing |
+  decreasing``): one pooled rank statistic over
   all seeds x conditions -- Kendall's tau between condition and measured value, counted over
   the pairs inside each block (a block is one seed's row, so seed-to-seed offsets do not
-  count) -- with a 95% bootstrap CI that resamples seeds (2000 resamples, fixed generator
-  seed, so the same values give the same interval). CI wholly on the claimed side of zero ->
+  count) -- with a 95% CI from the bootstrap standard error over resampled seeds (2000
+  resamples, fixed generator seed, so the same values give the same interval; Student-t
+  quantile with n - 1 degrees of freedom, as for the means, because a percentile bootstrap
+  over five seeds is too narrow). CI wholly on the claimed side of zero ->
   *reproduced*; wholly on the other side -> *not reproduced*; otherwise *inconclusive*. No
   strict monotonicity per seed is demanded.
 
@@ -95,7 +98,7 @@ _COMPARE_FIELDS = {
     "at_most": ({"kind", "threshold"}, {"cap_param"}),
     "holds": ({"kind"}, set()),
     "paired": ({"kind", "arms", "direction"}, {"measure", "threshold"}),
-    "trend": ({"kind", "over", "conditions", "direction"}, set()),
+    "trend": ({"kind", "over", "direction"}, {"conditions"}),
 }
 _CLAIM_FIELDS = {"id", "notebook", "source", "claim", "paper_value", "unit", "compare", "note",
                  "role", "testable", "reason", "control", "computation"}
@@ -237,7 +240,7 @@ def _check_claim(c: Claim, path: str) -> None:
             raise LedgerError(f"{where}: compare.measure must be difference or reduction, "
                               f"got {cmp['measure']!r}")
     if kind == "trend":
-        conds = cmp["conditions"]
+        conds = cmp.get("conditions", [0, 1])
         if not (isinstance(conds, list) and len(conds) >= 2 and all(_is_number(x) for x in conds)
                 and len(set(conds)) >= 2):
             raise LedgerError(f"{where}: compare.conditions must list at least two distinct numbers")
@@ -314,11 +317,14 @@ def blocked_kendall_tau(matrix: Sequence[Sequence[float]], conditions: Sequence[
 def trend_statistic(matrix: Sequence[Sequence[float]], conditions: Sequence[float],
                     groups: Sequence[int] | None = None, *, resamples: int = BOOTSTRAP_RESAMPLES,
                     seed: int = BOOTSTRAP_SEED) -> dict[str, Any]:
-    """Pooled tau (:func:`blocked_kendall_tau`) and its 95% percentile bootstrap interval.
+    """Pooled tau (:func:`blocked_kendall_tau`) and its 95% bootstrap interval.
 
     The bootstrap resamples ``groups`` (the seed each row belongs to; default: one row per
-    seed) with replacement, keeping each seed's rows together. Deterministic: the generator
-    seed is fixed.
+    seed) with replacement, keeping each seed's rows together; the interval is
+    tau +- t(0.975, n - 1) * sqrt(n / (n - 1)) * SE, with SE the standard deviation of tau over
+    the resamples and n the number of seeds (the t quantile and the n / (n - 1) factor undo the
+    plain bootstrap's too narrow intervals with few seeds), clipped to [-1, 1].
+    Deterministic: the generator seed is fixed.
     """
     m = np.asarray(matrix, dtype=float)
     tau = blocked_kendall_tau(m, conditions)
@@ -334,16 +340,18 @@ def trend_statistic(matrix: Sequence[Sequence[float]], conditions: Sequence[floa
     for r in range(resamples):
         pick = np.concatenate([rows[k] for k in rng.integers(0, ids.size, ids.size)])
         boot[r] = blocked_kendall_tau(m[pick], conditions)
-    lo, hi = np.percentile(boot, [2.5, 97.5])
-    return {"mean": tau, "ci95": [float(lo), float(hi)], "n": int(ids.size)}
+    n = ids.size
+    half = float(stats.t.ppf(0.975, n - 1) * math.sqrt(n / (n - 1)) * boot.std(ddof=1))
+    return {"mean": tau, "ci95": [max(-1.0, tau - half), min(1.0, tau + half)], "n": int(n)}
 
 
 # ---------------------------------------------------------------- verdicts
-def _seeds_to_decide(n: int, half: float, margin: float) -> str:
-    """Roughly how many seeds would shrink the CI's half width below ``margin``."""
-    if margin <= 0 or n < 2:
+def _seeds_to_decide(n: int, half: float, margin: float, scale: float = 1.0) -> str:
+    """Roughly how many seeds would shrink the CI's half width below ``margin`` (the distance
+    of the mean from the nearest edge), if the spread between seeds stays as it is."""
+    if n < 2 or margin <= 1e-9 * max(1.0, abs(scale)):
         return "more seeds cannot decide it while the mean sits on the edge"
-    need = math.ceil(n * (half / margin) ** 2)
+    need = max(n + 1, math.ceil(n * (half / margin) ** 2))
     return f"about {need} seeds (or more tests per seed) would decide it if the spread stays"
 
 
@@ -355,17 +363,24 @@ def _f(x: float) -> str:
     return _fmt(x) if abs(x) >= 1e-12 else "0"
 
 
-def _one_sided(s: dict[str, Any], t: float, above: bool, what: str = "CI") -> tuple[str, str]:
+def _one_sided(s: dict[str, Any], t: float, above: bool, what: str = "CI",
+               strict: bool = False) -> tuple[str, str]:
+    """The whole CI on the claimed side of ``t`` (strictly, for differences and trends, whose
+    threshold means "no effect")."""
     lo, hi = _interval(s)
     ci = f"{what} [{_f(lo)}, {_f(hi)}]" if s["ci95"] is not None else f"value {_f(s['mean'])}"
-    rel = ">=" if above else "<="
-    if (lo >= t) if above else (hi <= t):
-        return "reproduced", f"{ci} wholly {rel} {_f(t)}"
-    if (hi < t) if above else (lo > t):
+    if strict:
+        ok, bad = (lo > t, hi < t) if above else (hi < t, lo > t)
+        side = "above" if above else "below"
+    else:
+        ok, bad = (lo >= t, hi < t) if above else (hi <= t, lo > t)
+        side = ">=" if above else "<="
+    if ok:
+        return "reproduced", f"{ci} wholly {side} {_f(t)}"
+    if bad:
         return "not reproduced", f"{ci} wholly on the other side of {_f(t)}"
-    half = (hi - lo) / 2
     return "inconclusive", (f"{ci} contains {_f(t)}; "
-                            + _seeds_to_decide(s["n"], half, abs(s["mean"] - t)))
+                            + _seeds_to_decide(s["n"], (hi - lo) / 2, abs(s["mean"] - t), t))
 
 
 def _judge_close(c: Claim, s: dict[str, Any]) -> tuple[str, str]:
@@ -380,13 +395,12 @@ def _judge_close(c: Claim, s: dict[str, Any]) -> tuple[str, str]:
     if hi < b_lo or lo > b_hi:
         return "not reproduced", f"{ci} wholly outside {band}"
     half = (hi - lo) / 2
-    if hi - lo > b_hi - b_lo:
-        return "inconclusive", (f"{ci} wider than {band}; "
-                                + _seeds_to_decide(s["n"], half, tol - abs(s["mean"] - pv)
-                                                   if abs(s["mean"] - pv) < tol else abs(s["mean"] - pv) - tol))
     margin = min(s["mean"] - b_lo, b_hi - s["mean"]) if b_lo <= s["mean"] <= b_hi \
         else min(abs(s["mean"] - b_lo), abs(s["mean"] - b_hi))
-    return "inconclusive", f"{ci} straddles {band}; " + _seeds_to_decide(s["n"], half, margin)
+    how = _seeds_to_decide(s["n"], half, margin, pv)
+    if hi - lo > b_hi - b_lo:
+        return "inconclusive", f"{ci} wider than {band}; {how}"
+    return "inconclusive", f"{ci} straddles {band}; {how}"
 
 
 def _judge_holds(values: Sequence[float]) -> tuple[str, str]:
@@ -430,12 +444,10 @@ def judge(c: Claim, entry: dict[str, Any] | None, *, params: dict[str, Any] | No
         a, b = c.compare["arms"]
         t = float(c.compare.get("threshold", 0.0))
         what = "reduction" if c.compare.get("measure") == "reduction" else f"{a} - {b}"
-        v, rule = _one_sided(s, t, c.compare["direction"] == "greater", what=f"CI of {what}")
-        v, rule = _strict(s, c.compare["direction"] == "greater", t, v, rule)
+        v, rule = _one_sided(s, t, c.compare["direction"] == "greater", what=f"CI of {what}",
+                             strict=t == 0.0)
     else:  # trend
-        up = c.compare["direction"] == "increasing"
-        v, rule = _one_sided(s, 0.0, up, what="tau CI")
-        v, rule = _strict(s, up, 0.0, v, rule)
+        v, rule = _one_sided(s, 0.0, c.compare["direction"] == "increasing", what="tau CI", strict=True)
     # roles and conditions, in order of precedence
     if not c.testable:
         return {**s, "verdict": "not testable", "rule": c.reason}
@@ -457,14 +469,6 @@ def judge(c: Claim, entry: dict[str, Any] | None, *, params: dict[str, Any] | No
     elif c.role == "paper_inconsistent" and v == "not reproduced":
         v, rule = "paper inconsistent", f"{rule}; the paper's own numbers: {c.computation.strip()}"
     return {**s, "verdict": v, "rule": rule}
-
-
-def _strict(s: dict[str, Any], above: bool, t: float, v: str, rule: str) -> tuple[str, str]:
-    """Paired differences and trends: the CI must exclude the threshold (no effect) strictly."""
-    lo, hi = _interval(s)
-    if v == "reproduced" and ((above and lo <= t) or (not above and hi >= t)):
-        return "inconclusive", rule.replace("wholly", "touches") + "; more seeds would decide it"
-    return v, rule
 
 
 def verdict(claim: Claim, values: Iterable[Any], **kwargs: Any) -> str:
@@ -524,6 +528,8 @@ class Ledger:
             raise LedgerError(f"claim {claim_id!r} is paired: use record_paired(claim_id, a, b)")
         if claim.kind == "trend":
             m = np.asarray(values, dtype=float)
+            if conditions is None and "conditions" not in claim.compare:
+                raise LedgerError(f"claim {claim_id!r} (trend) lists no conditions: pass conditions=")
             conds = list(claim.compare["conditions"] if conditions is None else conditions)
             if m.ndim != 2 or m.shape[1] != len(conds):
                 raise LedgerError(f"claim {claim_id!r} (trend): values must be rows of {len(conds)} "
