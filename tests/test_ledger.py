@@ -267,6 +267,8 @@ def test_record_collect_and_report(tmp_path, claims_file):
     assert "Summary: 5 claims: reproduced 3, partly 1, not testable 1; 1 consistency checks " \
            "(not counted): consistent 1." in text
     assert "Summary: 1 claims: not yet run 1." in text                     # p1
+    assert "| p3 | 3 | 1 | 0 | 0 | 1 | 0 | 0 | consistent 1 |" in text       # the counts table
+    assert "| p1 | 0 | 0 | 0 | 0 | 0 | 0 | 1 | — |" in text
     assert "Consistency checks of p3" in text and "1x > 2x" in text and "τ = -1" in text
     first = claims_json.read_bytes()
     write_report(tmp_path, claims_file)

@@ -20,7 +20,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--fresh", action="store_true", help="ignore (delete) cached stages first")
     r.add_argument("--build-dir", default=None, help="write notebooks, results and cache here")
     r.add_argument("--quiet", action="store_true", help="do not stream the notebooks' output")
-    rep = sub.add_parser("report", help="re-render claims.json and REPORT.md from recorded values")
+    rep = sub.add_parser("report", help="re-render claims.json, REPORT.md (and README's block) "
+                                        "from recorded values")
     rep.add_argument("--quick", action="store_true", help="the quick run's report in build/quick")
     sub.add_parser("list", help="list the notebooks and their parameters")
     return p
@@ -38,6 +39,8 @@ def main(argv: list[str] | None = None) -> int:
             out = paths.results_dir(args.quick)
             for path in ledger.write_report(out):
                 print(path)
+            if not args.quick:  # the committed results: refresh the README's report block too
+                runner.update_readme(paths.REPO_ROOT / "README.md", out)
             return 0
         for key, path in runner.discover().items():
             params = runner.notebook_parameters(path)

@@ -711,6 +711,19 @@ def _counts_text(counts: dict[str, dict[str, int]]) -> str:
     return text + "."
 
 
+def _counts_table(merged: dict[str, Any]) -> str:
+    """Verdict counts per paper: the reproductions, then the consistency checks apart."""
+    cols = [v for v in REPRODUCTION_VERDICTS]
+    head = "| paper | " + " | ".join(cols) + " | consistency checks |"
+    lines = [head, "|---|" + "---|" * (len(cols) + 1)]
+    for paper in PAPER_NAMES:
+        c = verdict_counts(merged, paper)
+        chk = ", ".join(f"{v} {n}" for v, n in c["consistency_checks"].items() if n) or "—"
+        lines.append(f"| {paper} | " + " | ".join(str(c["reproductions"][v]) for v in cols)
+                     + f" | {chk} |")
+    return "\n".join(lines)
+
+
 # ---------------------------------------------------------------- merged report
 def collect(results_dir: Path | str, claims_path: Path = paths.CLAIMS_YAML) -> dict[str, Any]:
     """Merge every ``claims/<notebook>.json`` under ``results_dir`` with the YAML claims and
@@ -765,7 +778,9 @@ def render_report(merged: dict[str, Any], title: str = "Replication report",
              "per-seed values; nothing here is typed by hand. Paper values come from "
              "`data/paper_claims.yaml`; the verdict rules are in the README's claim-ledger section.",
              "Ours: mean ± 95% Student-t CI over n independent seeds (trends: Kendall's τ with a "
-             "seed-bootstrap 95% CI).", "",
+             "seed-bootstrap 95% CI). Verdict counts (consistency checks apart, not counted as "
+             "reproductions):", "",
+             _counts_table(merged), "",
              "All papers: " + _counts_text(verdict_counts(merged)), ""]
     for paper, name in PAPER_NAMES.items():
         ids = [cid for cid, e in merged["claims"].items() if e["paper"] == paper and cid in claims]
