@@ -273,9 +273,13 @@ def test_metrics_on_a_known_confusion():
     np.testing.assert_allclose(m.f1, [6 / 7, 0.8, 2 / 3, 0.8])
     assert m.accuracy == 0.8
     np.testing.assert_array_equal(m.confusion, [[3, 1, 0, 0], [0, 2, 0, 0], [0, 0, 1, 1], [0, 0, 0, 2]])
-    rows = m.table1_rows()
+    paper = np.array([[0.70, 0.80, 0.74], [0.88, 0.91, 0.90], [0.77, 0.74, 0.75], [0.83, 0.71, 0.76]])
+    rows = m.table1_rows(paper)
     assert [r["paper_f1"] for r in rows] == [0.74, 0.90, 0.75, 0.76]
-    assert "0.80 / 0.79" in m.table1_markdown()
+    assert "0.80 / 0.79" in m.table1_markdown(paper, 0.79)
+    assert "paper_f1" not in m.table1_rows()[0] and "| all | accuracy | 0.80 |" in m.table1_markdown()
+    with pytest.raises(ValueError, match="shape"):
+        m.table1_rows(paper[:2])
 
 
 def test_direction_field_lays_predictions_on_the_grid(trained):

@@ -170,3 +170,20 @@ def test_rule_classifications_of_known_cases(claims):
 def test_header_holds_no_machine_path():
     text = paths.CLAIMS_YAML.read_text(encoding="utf-8")
     assert "/work/" not in text and "/home/" not in text
+
+
+def test_code_reads_the_papers_numbers_from_the_ledger(claims):
+    """One source: the experiments' and plots' paper numbers are the YAML's."""
+    from peginhole.experiments import fuzzy_q_insert as fq
+    from peginhole.experiments import passive_compliance as pc
+    from peginhole.plotting.search import paper_table1
+
+    table, accuracy = paper_table1()
+    assert table[1, 1] == claims["p1.table1.recall_down"].paper_value == 0.91
+    assert accuracy == claims["p1.table1.accuracy"].paper_value
+    assert pc.PAPER_TABLE2[2.0] == claims["p3.table2.success_2x"].paper_value
+    assert pc.PAPER_TABLE3[(0.04, 1.0)] == claims["p3.table3.success_sigma004_1x"].paper_value
+    assert pc.PAPER_TABLE4[3.0] == claims["p3.table4.success_10hz_3x"].paper_value
+    assert pc.PAPER_NOISE_ERRORS["force [Nm]"] == claims["p3.sec5b.noise_force_error"].paper_value
+    assert fq.PAPER_CONVERGENCE == claims["p1.fig10.convergence_episodes"].paper_value
+    assert fq.PAPER_STEPS_REDUCTION == claims["p1.fig10.steps_reduction"].paper_value

@@ -35,14 +35,16 @@ from peginhole.config import NotebookConfig, ParameterError, bounded
 from peginhole.envs.impedance import VariableImpedanceWrapper, paper_gains_to_si
 from peginhole.learn.fql import DIRECTIONS, DirectionalFQL, state_inputs
 from peginhole.learn.fuzzy_reward import FuzzyReward, fig5_inputs
+from peginhole.ledger import paper_value
 from peginhole.seeding import seed_everything
 
-# paper values used for annotations only (the ledger reads data/paper_claims.yaml)
+# the paper's method settings (defaults of Config)
 PAPER_CONSTANT_B = (500.0, 500.0, 500.0, 75.0, 75.0, 75.0)  # IV-B; 5 values printed, 6th = 75
 PAPER_ACTIONS_RX = (50.0, 75.0, 100.0)  # IV-B, the example direction r_x
-PAPER_CONVERGENCE = 160  # [episodes] Fig. 10
-PAPER_STEPS_REDUCTION = 0.18
-PAPER_REWARD_INCREASE = 0.21
+# the paper's results, read from the claim ledger (data/paper_claims.yaml): annotations
+PAPER_CONVERGENCE = int(paper_value("p1.fig10.convergence_episodes"))  # [episodes] Fig. 10
+PAPER_STEPS_REDUCTION = paper_value("p1.fig10.steps_reduction")  # [-] fraction
+PAPER_REWARD_INCREASE = paper_value("p1.fig10.reward_increase")  # [-] fraction
 
 # FQL input ranges per direction, (V, F) in SI: chosen from the constant-damping rollouts of
 # this simulator (the paper's were "determined according to prior knowledge"); inputs outside

@@ -17,15 +17,19 @@ import numpy as np
 
 from peginhole.config import NotebookConfig, ParameterError, bounded
 from peginhole.learn import insertion_pg as L
+from peginhole.ledger import paper_value
 from peginhole.seeding import seed_everything
 from peginhole.sim import planar
 
-# paper values used for plot annotations only (the ledger reads data/paper_claims.yaml)
-PAPER_TABLE2 = {1.0: 1.0, 2.0: 0.9, 3.0: 0.5, 4.0: 0.0, 8.0: 0.0}
-PAPER_TABLE3 = {(0.01, 1.0): 1.0, (0.01, 2.0): 0.95, (0.01, 3.0): 0.0, (0.01, 4.0): 0.0,
-                (0.02, 1.0): 1.0, (0.02, 2.0): 0.7, (0.04, 1.0): 0.82, (0.04, 2.0): 0.14}
-PAPER_TABLE4 = {1.0: 1.0, 2.0: 0.58, 3.0: 0.46}
-PAPER_NOISE_ERRORS = {"position [mm]": 17.0, "angle [deg]": 3.5, "force [Nm]": 1.5}
+# the paper's numbers, read from the claim ledger (data/paper_claims.yaml): plot annotations
+PAPER_TABLE2 = {s: paper_value(f"p3.table2.success_{s:g}x") for s in (1.0, 2.0, 3.0, 4.0, 8.0)}
+PAPER_TABLE3 = {(sig, s): paper_value(f"p3.table3.success_sigma{sig:g}_{s:g}x".replace("0.", "0"))
+                for sig, s in ((0.01, 1.0), (0.01, 2.0), (0.01, 3.0), (0.01, 4.0),
+                               (0.02, 1.0), (0.02, 2.0), (0.04, 1.0), (0.04, 2.0))}
+PAPER_TABLE4 = {s: paper_value(f"p3.table4.success_10hz_{s:g}x") for s in (1.0, 2.0, 3.0)}
+PAPER_NOISE_ERRORS = {"position [mm]": paper_value("p3.sec5b.noise_position_error"),
+                      "angle [deg]": paper_value("p3.sec5b.noise_angle_error"),
+                      "force [Nm]": paper_value("p3.sec5b.noise_force_error")}
 SMALL_GAP_HOLE = 0.0405  # [m] 40 mm peg in a 40.5 mm hole: the 0.5 mm gap of Section V-A
 
 

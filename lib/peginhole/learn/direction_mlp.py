@@ -62,14 +62,6 @@ FEATURES: tuple[str, ...] = ("Fx", "Fy", "Mx", "My")
 WRENCH_FEATURE_INDEX = (0, 1, 3, 4)
 """Positions of :data:`FEATURES` inside a wrench ``[Fx, Fy, Fz, Mx, My, Mz]``."""
 
-# Table 1 of paper 000: precision, recall, F1 per label; "the average accuracy of the four
-# labels was 79%".
-PAPER_TABLE1 = np.array([[0.70, 0.80, 0.74],
-                         [0.88, 0.91, 0.90],
-                         [0.77, 0.74, 0.75],
-                         [0.83, 0.71, 0.76]])
-PAPER_TABLE1.setflags(write=False)
-PAPER_ACCURACY = 0.79
 
 
 # ----------------------------------------------------------------------------- ALGO LOGIC: labels
@@ -506,27 +498,38 @@ class DirectionMetrics:
         """Unweighted means of precision, recall and F1 over the four labels."""
         return float(self.precision.mean()), float(self.recall.mean()), float(self.f1.mean())
 
-    def table1_rows(self) -> list[dict]:
-        """Table 1 of paper 000 with ours beside it, one dict per label."""
+    def table1_rows(self, paper: np.ndarray | None = None) -> list[dict]:
+        """Table 1 of paper 000 as one dict per label; with ``paper`` (precision, recall, F1
+        per label, shape (4, 3)) the paper's values beside ours."""
+        if paper is not None:
+            paper = np.asarray(paper, dtype=float)
+            if paper.shape != (N_LABELS, 3):
+                raise ValueError(f"paper must have shape ({N_LABELS}, 3), got {paper.shape}")
         rows = []
         for k, name in enumerate(LABEL_NAMES):
-            rows.append({"label": k, "move": name,
-                         "precision": float(self.precision[k]), "paper_precision": float(PAPER_TABLE1[k, 0]),
-                         "recall": float(self.recall[k]), "paper_recall": float(PAPER_TABLE1[k, 1]),
-                         "f1": float(self.f1[k]), "paper_f1": float(PAPER_TABLE1[k, 2]),
-                         "support": int(self.support[k])})
+            row = {"label": k, "move": name, "precision": float(self.precision[k]),
+                   "recall": float(self.recall[k]), "f1": float(self.f1[k]),
+                   "support": int(self.support[k])}
+            if paper is not None:
+                row.update(paper_precision=float(paper[k, 0]), paper_recall=float(paper[k, 1]),
+                           paper_f1=float(paper[k, 2]))
+            rows.append(row)
         return rows
 
-    def table1_markdown(self) -> str:
-        """Table 1 as a markdown table, ours beside the paper's values."""
-        head = ("| label | move | precision (ours / paper) | recall (ours / paper) "
-                "| F1 (ours / paper) | support |\n|---|---|---|---|---|---|")
+    def table1_markdown(self, paper: np.ndarray | None = None, paper_accuracy: float | None = None) -> str:
+        """Table 1 as a markdown table; with ``paper`` / ``paper_accuracy`` ours beside the paper's."""
+        def cell(ours: float, theirs: float | None) -> str:
+            return f"{ours:.2f}" if theirs is None else f"{ours:.2f} / {theirs:.2f}"
+
+        vs = " (ours / paper)" if paper is not None else ""
+        head = (f"| label | move | precision{vs} | recall{vs} | F1{vs} | support |\n"
+                "|---|---|---|---|---|---|")
         lines = [head]
-        for r in self.table1_rows():
-            lines.append(f"| {r['label']} | {r['move']} | {r['precision']:.2f} / {r['paper_precision']:.2f} "
-                         f"| {r['recall']:.2f} / {r['paper_recall']:.2f} | {r['f1']:.2f} / {r['paper_f1']:.2f} "
+        for r in self.table1_rows(paper):
+            lines.append(f"| {r['label']} | {r['move']} | {cell(r['precision'], r.get('paper_precision'))} "
+                         f"| {cell(r['recall'], r.get('paper_recall'))} | {cell(r['f1'], r.get('paper_f1'))} "
                          f"| {r['support']} |")
-        lines.append(f"| all | accuracy | {self.accuracy:.2f} / {PAPER_ACCURACY:.2f} | | | {int(self.support.sum())} |")
+        lines.append(f"| all | accuracy | {cell(self.accuracy, paper_accuracy)} | | | {int(self.support.sum())} |")
         return "\n".join(lines)
 
 
@@ -639,7 +642,7 @@ def direction_field(model: DirectionModel, dataset: DirectionDataset, spacing: f
 __all__ = [
     "COLUMNS", "COLUMN_UNITS", "DIRECTIONS", "DOWN", "DirectionDataset", "DirectionField",
     "DirectionMetrics", "DirectionModel", "FEATURES", "LABEL_NAMES", "LEFT", "MLPSettings",
-    "N_LABELS", "PAPER_ACCURACY", "PAPER_TABLE1", "RIGHT", "UP", "WRENCH_FEATURE_INDEX",
+    "N_LABELS", "RIGHT", "UP", "WRENCH_FEATURE_INDEX",
     "classification_metrics", "direction_field", "direction_labels", "evaluate", "grid_offsets",
     "train_direction_mlp",
 ]

@@ -14,13 +14,22 @@ from matplotlib.patches import Circle, Patch
 
 from peginhole.config import ParameterError
 from peginhole.learn.direction_mlp import (
-    DIRECTIONS, LABEL_NAMES, N_LABELS, PAPER_ACCURACY, PAPER_TABLE1, DirectionField, DirectionMetrics,
+    DIRECTIONS, LABEL_NAMES, N_LABELS, DirectionField, DirectionMetrics,
 )
+from peginhole.ledger import paper_value
 from peginhole.plotting import bars_beside_paper, mean_ci, plt
 
 MM = 1e3  # [mm/m] plotting scale
 LABEL_COLOURS = ("#4477aa", "#ee6677", "#228833", "#ccbb44")  # up, down, left, right (colour-blind safe)
 QUADRANT_TITLES = ("(a) left-up", "(b) right-up", "(c) left-down", "(d) right-down")
+
+
+def paper_table1() -> tuple[np.ndarray, float]:
+    """Table 1 of paper 000 from the claim ledger: precision, recall, F1 per label (rows in
+    :data:`LABEL_NAMES` order, shape (4, 3)) and the average accuracy."""
+    table = np.array([[paper_value(f"p1.table1.{m}_{name}") for m in ("precision", "recall", "f1")]
+                      for name in LABEL_NAMES])
+    return table, paper_value("p1.table1.accuracy")
 
 
 def _label_cmap():
@@ -160,16 +169,17 @@ def plot_table1(metrics: DirectionMetrics | Sequence[DirectionMetrics]):
     fig, axes = plt.subplots(1, 4, figsize=(13, 3.4), constrained_layout=True,
                              gridspec_kw={"width_ratios": [4, 4, 4, 1.6]})
     names = [f"{k} {n}" for k, n in enumerate(LABEL_NAMES)]
+    paper, paper_accuracy = paper_table1()
     for j, (ax, what) in enumerate(zip(axes[:3], ("precision", "recall", "f1"))):
         ours = [[getattr(m, what)[k] for m in runs] for k in range(N_LABELS)]
-        bars_beside_paper(ax, names, ours, PAPER_TABLE1[:, j].tolist(), ylabel="F1" if what == "f1" else what)
+        bars_beside_paper(ax, names, ours, paper[:, j].tolist(), ylabel="F1" if what == "f1" else what)
         ax.set_ylim(0, 1.25)
         ax.tick_params(axis="x", labelsize=8)
         if j:
             ax.get_legend().remove()
         else:
             ax.legend(frameon=False, loc="upper center", ncol=2, fontsize=8)
-    bars_beside_paper(axes[3], ["accuracy"], [[m.accuracy for m in runs]], [PAPER_ACCURACY], ylabel="accuracy")
+    bars_beside_paper(axes[3], ["accuracy"], [[m.accuracy for m in runs]], [paper_accuracy], ylabel="accuracy")
     axes[3].set_ylim(0, 1.25)
     axes[3].get_legend().remove()
     fig.suptitle(f"Table 1: held-out metrics, ours ({len(runs)} seed{'s' if len(runs) > 1 else ''}) beside the paper")
