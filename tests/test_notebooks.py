@@ -57,8 +57,16 @@ def test_recorded_claims_are_well_formed(quick_build):
     for cid, entry in merged["claims"].items():
         assert entry["verdict"] in VERDICTS
         assert (entry["n"] == 0) == (entry["verdict"] == "not yet run"), cid
-        assert entry["n"] == len(entry["values"])
-        assert all(math.isfinite(v) for v in entry["values"]), cid
+        kind = entry["compare"]["kind"]
+        if kind == "trend" and entry["n"]:  # rows over the conditions, grouped by seed
+            assert entry["n"] == len(set(entry.get("groups", range(len(entry["values"]))))), cid
+            assert all(len(row) == len(entry["conditions"]) for row in entry["values"]), cid
+        else:
+            assert entry["n"] == len(entry["values"]), cid
+        if kind == "paired" and entry["n"]:  # both arms kept beside the differences
+            assert [len(a) for a in entry["arms"].values()] == [entry["n"]] * 2, cid
+        flat = [v for row in entry["values"] for v in (row if isinstance(row, list) else [row])]
+        assert all(math.isfinite(v) for v in flat), cid
     report = (quick_build / "results" / "REPORT.md").read_text()
     for paper in ("p1", "p2", "p3"):
         assert f"## {paper}:" in report

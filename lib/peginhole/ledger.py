@@ -417,7 +417,9 @@ def _judge_holds(values: Sequence[float]) -> tuple[str, str]:
 def _stats(c: Claim, entry: dict[str, Any]) -> dict[str, Any]:
     values = entry["values"]
     if c.kind == "trend":
-        conds = entry.get("conditions", c.compare["conditions"])
+        conds = entry.get("conditions", c.compare.get("conditions"))
+        if conds is None:
+            raise LedgerError(f"claim {c.id!r} (trend): the entry names no conditions")
         return trend_statistic(values, conds, entry.get("groups"))
     return summarize(values)
 
