@@ -340,3 +340,25 @@ def test_malformed_claims_file(tmp_path, mutate, message):
 def test_missing_claims_file(tmp_path):
     with pytest.raises(LedgerError, match="does not exist"):
         load_claims(tmp_path / "nope.yaml")
+
+
+def test_stored_paired_and_trend_values_follow_from_the_saved_data(tmp_path):
+    """The committed results' paired / trend entries are what tools/rederive_claims.py computes
+    from the notebooks' saved data files (nothing typed by hand)."""
+    import importlib.util
+    import shutil
+
+    from peginhole import paths
+
+    results = paths.results_dir(False)
+    if not (results / "data" / "04_passive_compliance" / "test_success.csv").exists():
+        pytest.skip("no full-run results in this checkout")
+    for sub in ("claims", "data"):
+        shutil.copytree(results / sub, tmp_path / sub)
+    spec = importlib.util.spec_from_file_location("rederive", paths.REPO_ROOT / "tools" / "rederive_claims.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    tool.main(tmp_path)
+    for nb in ("01_search_mlp", "02_fuzzy_q_insert", "04_passive_compliance"):
+        name = f"claims/{nb}.json"
+        assert json.loads((tmp_path / name).read_text()) == json.loads((results / name).read_text()), nb

@@ -1,8 +1,8 @@
 """Re-derive the paired and trend claims of stored results from the data the notebooks saved.
 
-Results written before the ledger knew paired comparisons and trends hold one boolean per seed
-for those claims. Their per-seed inputs are in the notebooks' data files, so the new form is
-computed here by code, without rerunning a simulation:
+A stored result may hold one boolean per seed for a claim that the ledger now judges as a
+paired comparison or a trend. The per-seed inputs of those claims are in the notebooks' data
+files, so their paired / trend form is computed here by code, without rerunning a simulation:
 
 - notebook 02, ``data/02_fuzzy_q_insert/evaluation_per_seed.csv`` (steps, peak force and
   moment per seed, controller and start tilt): the Fig. 11 comparisons of the learned policy
