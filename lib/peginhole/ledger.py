@@ -637,11 +637,13 @@ def _paper_text(c: Claim) -> str:
     if kind == "paired":
         a, b = c.compare["arms"]
         if c.compare.get("measure") == "reduction":
-            base = f"{a} reduces {b}"
-            return base + (f" by {_value_text(float(c.paper_value), c.unit)}" if _is_number(c.paper_value) else "")
+            size = _value_text(float(c.paper_value), c.unit) + " " if _is_number(c.paper_value) else ""
+            return f"{a}: {size}less than {b}"
         return f"{a} {'>' if c.compare['direction'] == 'greater' else '<'} {b}"
     if kind == "trend":
         return f"{c.compare['direction']} with {c.compare['over']}"
+    if c.paper_value is None and kind in ("at_least", "at_most"):
+        return f"{'≥' if kind == 'at_least' else '≤'} {_value_text(float(c.compare['threshold']), c.unit)} (our reading)"
     if c.paper_value is None:
         return "holds" if kind == "holds" else "—"
     if isinstance(c.paper_value, (int, float)):
