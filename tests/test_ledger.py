@@ -362,3 +362,19 @@ def test_stored_paired_and_trend_values_follow_from_the_saved_data(tmp_path):
     for nb in ("01_search_mlp", "02_fuzzy_q_insert", "04_passive_compliance"):
         name = f"claims/{nb}.json"
         assert json.loads((tmp_path / name).read_text()) == json.loads((results / name).read_text()), nb
+
+
+def test_entries_stored_in_another_form_count_as_not_yet_run(tmp_path, claims_file):
+    led = Ledger("04_passive_compliance", tmp_path, claims_path=claims_file)
+    led.record("p3.table2.success_1x", [1.0, 0.96, 0.98])
+    # booleans per seed, as a paired and a trend claim were once stored
+    led.entries["p3.table2.fewer_at_2x"] = {"values": [1.0, 1.0, 0.0], "mean": 0.67, "ci95": None,
+                                           "n": 3, "verdict": "partly"}
+    led.entries["p3.table2.decreases"] = {"values": [0.0, 1.0], "mean": 0.5, "ci95": None, "n": 2,
+                                         "verdict": "partly"}
+    led.save()
+    merged = collect(tmp_path, claims_file)["claims"]
+    for cid in ("p3.table2.fewer_at_2x", "p3.table2.decreases"):
+        assert merged[cid]["verdict"] == "not yet run" and merged[cid]["n"] == 0 and merged[cid]["values"] == []
+        assert "rerun notebook 04" in merged[cid]["rule"]
+    assert merged["p3.table2.success_1x"]["verdict"] == "reproduced"

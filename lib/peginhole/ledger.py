@@ -609,8 +609,25 @@ def _judge_all(claims: dict[str, Claim], entries: dict[str, dict[str, Any]],
         if c.control is not None:
             cj = out[c.control]
             ctl = (cj["verdict"], cj["rule"])
-        out[c.id] = judge(c, entries.get(c.id), params=params_by_nb.get(c.notebook), control_verdict=ctl)
+        e = entries.get(c.id)
+        if e is not None and not _fits(c, e):
+            out[c.id] = {**judge(c, None), "rule": f"stored values are not in the {c.kind} form: rerun "
+                         f"notebook {c.notebook} (or tools/rederive_claims.py on its saved data)"}
+            continue
+        out[c.id] = judge(c, e, params=params_by_nb.get(c.notebook), control_verdict=ctl)
     return out
+
+
+def _fits(c: Claim, e: dict[str, Any]) -> bool:
+    """Whether a stored entry has the form its claim's kind needs (both arms of a paired
+    claim; rows over conditions for a trend; one number per seed otherwise)."""
+    v = e.get("values", [])
+    rows = bool(v) and all(isinstance(x, list) for x in v)
+    if c.kind == "paired":
+        return "arms" in e and not rows
+    if c.kind == "trend":
+        return rows and "conditions" in e
+    return not rows
 
 
 # ---------------------------------------------------------------- formatting
