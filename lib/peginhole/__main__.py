@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "report":
             out = paths.results_dir(args.quick)
             for path in ledger.write_report(out):
-                print(path)
+                print(paths.relative(path))
             if not args.quick:  # the committed results: refresh the README's report block too
                 runner.update_readme(paths.REPO_ROOT / "README.md", out)
             return 0
