@@ -119,7 +119,7 @@ def main() -> None:
           f"at {worst['clearance_mm']} mm")
     env = InsertEnv(ft_noise=False, clearance_mm=1.0, hole_depth_mm=10.0)
     try:
-        for off in (2.5, 1.5):
+        for off in (2.5, 1.0):  # flat beside the hole; the rim on the chamfer's rigid cone
             o = audit.offset_information(env, offset_mm=off, n_dirs=12)
             print(f"offset information at {off} mm: mean cos {o['mean_cos']:.3f}, median angle error "
                   f"{np.median(o['angle_error_deg']):.1f} deg, sign flips {o['sign_flips']}/12")

@@ -98,9 +98,20 @@ def test_clearance_audit_penetration_stays_well_below_the_clearance():
 def pressed():
     env = make()
     try:
-        yield audit.press_setpoint(env, force=10.0, steps=150)
+        out = audit.press_setpoint(env, force=10.0, steps=150)
+        out["top_penetration_mm"] = env.sim.max_top_penetration * 1e3
+        out["rigid_penetration_mm"] = env.sim.max_penetration * 1e3
+        yield out
     finally:
         env.close()
+
+
+def test_the_plate_top_is_compliant_and_its_body_rigid(pressed):
+    """A flat 10 N press sinks the peg into the top layer by micrometres (about 30 contact
+    points at 2e4 N/m each: ~6e5 N/m), never into the rigid parts beneath."""
+    from peginhole.sim.geometry import TOP_LAYER
+    assert 0.003 < pressed["top_penetration_mm"] < 0.2 * TOP_LAYER * 1e3  # tens of µm, a fraction of the layer
+    assert pressed["rigid_penetration_mm"] == 0.0
 
 
 def test_impedance_press_settles_at_10_N_without_sustained_oscillation(pressed):

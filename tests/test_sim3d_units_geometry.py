@@ -64,6 +64,31 @@ def test_facet_section_surfaces_sit_at_nominal_after_margin(clearance, chamfer):
             assert p[0] == pytest.approx(R + w * (1 + p[1] / h), abs=1e-12)
 
 
+@pytest.mark.parametrize("chamfer", [1e-3, 0.0])
+def test_rigid_and_top_sections_split_the_facet_at_the_top_layer(chamfer):
+    """The rigid facet ends below the compliant top layer, whose piece holds the top face and the
+    chamfer's top edge; both stay on or behind the nominal surfaces after the margin."""
+    g = geo.PegHoleGeometry(chamfer_width=chamfer)
+    T = g.hole_depth + geo.FLOOR_THICKNESS
+    r_out = g.hole_radius + g.chamfer_width + geo.RIM_WIDTH
+    m, L = geo.HULL_MARGIN, geo.TOP_LAYER
+    rigid = geo.rigid_facet_section(g, T, r_out, m)
+    top = geo.top_facet_section(g, r_out, m)
+    assert rigid[:, 1].max() == pytest.approx(-L - m)  # its margin surface meets the layer's underside
+    assert rigid[:, 1].min() == pytest.approx(-T)
+    assert top[:, 1].max() == pytest.approx(-m) and top[:, 1].min() == pytest.approx(-L)
+    full = geo.facet_section(g, T, r_out, m)
+    # the top piece's outermost chamfer/top vertex is the full section's chamfer-top edge
+    edge = full[2] if chamfer > 0 else full[1]
+    assert np.min(np.hypot(*(top - edge).T)) < 1e-12
+    R, w, h = g.hole_radius, g.chamfer_width, g.chamfer_height
+    for r, z in np.vstack([rigid, top]):
+        assert r >= R + m - 1e-12
+        if w > 0 and z > -h:
+            beta = math.atan2(w, h)
+            assert (r - (R + w * (1 + z / h))) * math.cos(beta) >= m - 1e-9
+
+
 def test_peg_hull_support_error_is_small_against_the_tightest_fit():
     g = geo.PegHoleGeometry(clearance=2e-5, peg_collision="hull")
     v = geo.peg_hull_vertices(g)
