@@ -157,6 +157,28 @@ def test_moments_carry_the_offset_direction():
     assert chamfer["mean_cos"] < -0.5, chamfer
 
 
+def test_cartesian_stiffness_predicts_the_wrench_of_a_rigid_press():
+    """With a rigid plate top the pressed peg cannot move, so the wrench on it is what the servo
+    spring pushes with: K (commanded - measured TCP pose). K couples z with tilt by about 1 cm."""
+    from peginhole.sim.arm3d import SimSpec, matrix_to_rotvec
+    env = make(sim_spec=SimSpec(top_stiffness=None))
+    try:
+        audit.press_setpoint(env, force=10.0, steps=150, offset_mm=(25.0, 0.0))
+        sim = env.sim
+        K = sim.cartesian_stiffness()
+        p, R = sim.tcp_pose()
+        dx = np.concatenate([sim.pos_cmd - p, matrix_to_rotvec(sim.rot_cmd @ R.T)])
+        info = env._info(unsafe=False, success=False)
+    finally:
+        env.close()
+    assert np.allclose(K, K.T, rtol=1e-6, atol=1e-6 * np.abs(K).max())
+    assert 0.005 < abs(K[3, 2] / K[2, 2]) < 0.02  # [m] z-tilt coupling
+    push = -K @ dx  # wrench of the environment on the peg, about the TCP
+    np.testing.assert_allclose(push[2], info["wrench_tcp"][2], rtol=0.02)
+    # the moments within 10 N x 1 mm: the load centroid to 1 mm
+    np.testing.assert_allclose(push[3:5], info["wrench_tcp"][3:5], atol=10.0 * 1e-3)
+
+
 def test_arm_is_a_stiff_linear_spring_in_z():
     """The servo's documented stiffness (docs/sim3d.md): linear, about 1.25e5 N/m."""
     env = make()

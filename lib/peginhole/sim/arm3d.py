@@ -534,6 +534,19 @@ class InsertionSim:
         self._M = np.array(self.bc.calculateMassMatrix(self.robot, ql))
         self._g = np.array(self.bc.calculateInverseDynamics(self.robot, ql, [0.0] * N_ARM, [0.0] * N_ARM))
 
+    def cartesian_stiffness(self, q: np.ndarray | None = None) -> np.ndarray:
+        """(6, 6) stiffness of the joint servo at the TCP, SI, base frame, at ``q`` (default: now).
+
+        The servo's joint stiffness is ``M(q) w^2``; seen at the TCP of the redundant arm it is
+        the operational-space inertia times ``w^2``: ``K = (J M^-1 J^T)^-1 w^2``. Rows/columns are
+        [x, y, z, rx, ry, rz]: N/m, N/rad (= N m/m) and N m/rad. Its off-diagonal terms couple z
+        with tilt (``docs/sim3d.md``, flat presses).
+        """
+        q = self.joint_positions() if q is None else np.asarray(q, float)
+        _, _, J = self.kin.jacobian(q)
+        M = np.array(self.bc.calculateMassMatrix(self.robot, [float(v) for v in q])) / units.LENGTH_SCALE ** 2
+        return np.linalg.inv(J @ np.linalg.solve(M, J.T)) * self.spec.servo_bandwidth ** 2
+
     def solve_ik(self, pos: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, float]:
         return self.kin.inverse(pos, rot, self.q_cmd, q_rest=self.q_rest)
 
