@@ -17,10 +17,10 @@ import argparse
 import platform
 import time
 
+import audit  # benchmarks/audit.py, beside this script
 import numpy as np
 
 from peginhole.envs.insert import InsertEnv
-from peginhole.sim import audit
 
 
 class StepTimer:

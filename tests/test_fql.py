@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
+from peginhole.axes import AXES
 from peginhole.config import ParameterError
-from peginhole.learn.fql import DIRECTIONS, PAPER_ACTIONS, DirectionalFQL, FuzzyQLearner, state_inputs
+from peginhole.learn.fql import PAPER_ACTIONS, DirectionalFQL, FuzzyQLearner, state_inputs
 from peginhole.learn.fuzzy import RuleBase, TriangularSets
 
 GAMMA = 0.5  # the paper's discount
@@ -158,7 +159,7 @@ def test_ties_are_broken_at_random_and_global_action_spans_the_action_set():
 def test_same_seed_same_learning_and_another_seed_differs():
     def train(seed):
         rng = np.random.default_rng(seed)
-        bank = DirectionalFQL.build({d: [(-1.0, 1.0), (-5.0, 5.0)] for d in DIRECTIONS}, rng=rng,
+        bank = DirectionalFQL.build({d: [(-1.0, 1.0), (-5.0, 5.0)] for d in AXES}, rng=rng,
                                     epsilon=0.2)
         data = np.random.default_rng(123)  # the same "environment" for every learner seed
         states = data.uniform(-1.0, 1.0, size=(6, 2)) * [1.0, 5.0]
@@ -173,16 +174,16 @@ def test_same_seed_same_learning_and_another_seed_differs():
     a2, q2 = train(7)
     a3, q3 = train(8)
     np.testing.assert_array_equal(a1, a2)
-    for d in DIRECTIONS:
+    for d in AXES:
         np.testing.assert_array_equal(q1[d], q2[d])
     assert not np.array_equal(a1, a3)
 
 
 def test_directional_container_composes_six_paper_learners():
     rng = np.random.default_rng(0)
-    bank = DirectionalFQL.build({d: [(-0.01, 0.01), (-10.0, 10.0)] for d in DIRECTIONS}, rng=rng)
-    assert bank.names == DIRECTIONS and len(bank) == 6
-    assert all(bank[d].q.shape == (25, 3) for d in DIRECTIONS)
+    bank = DirectionalFQL.build({d: [(-0.01, 0.01), (-10.0, 10.0)] for d in AXES}, rng=rng)
+    assert bank.names == AXES and len(bank) == 6
+    assert all(bank[d].q.shape == (25, 3) for d in AXES)
     assert bank["rx"].learning_rate == 0.3 and bank["rx"].discount == 0.5
     bank.epsilon = 0.0
     assert bank.epsilon == 0.0
@@ -192,7 +193,7 @@ def test_directional_container_composes_six_paper_learners():
     assert u.shape == (6,) and set(u) <= set(PAPER_ACTIONS)
     td = bank.update(-0.2, states)  # a shared scalar reward
     np.testing.assert_allclose(td, -0.2)
-    by_name = bank.greedy({d: s for d, s in zip(DIRECTIONS, states)})
+    by_name = bank.greedy({d: s for d, s in zip(AXES, states)})
     np.testing.assert_array_equal(by_name, bank.greedy(states))
 
 
@@ -257,9 +258,9 @@ def test_notebook02_learners_use_the_paper_action_set_for_rotations():
     np.testing.assert_allclose(sets["rx"], [50.0, 75.0, 100.0])
     np.testing.assert_allclose(s.action_sets()["rx"], [0.5, 0.75, 1.0])  # x (0.1 m)^2 [N m s/rad]
     learner = fq.build_learner(s, np.random.default_rng(0))
-    assert learner.names == DIRECTIONS
-    assert all(learner[d].n_rules == 25 for d in DIRECTIONS)
+    assert learner.names == AXES
+    assert all(learner[d].n_rules == 25 for d in AXES)
     # the damping of each direction stays inside its action set's hull for any state
     u = learner.act(np.zeros((6, 2)))
-    for i, d in enumerate(DIRECTIONS):
+    for i, d in enumerate(AXES):
         assert sets[d].min() * (0.01 if i >= 3 else 1) - 1e-9 <= u[i] <= sets[d].max() * (0.01 if i >= 3 else 1) + 1e-9

@@ -7,8 +7,8 @@ so that a slip in the module's transcription or in its row/column wiring fails a
 import numpy as np
 import pytest
 
+from peginhole.axes import AXES
 from peginhole.config import ParameterError
-from peginhole.learn.fql import DIRECTIONS
 from peginhole.learn.fuzzy_reward import FuzzyReward, fig5_inputs
 
 WORST_FIRST = ["VB", "B", "N", "G", "VG"]
@@ -133,7 +133,7 @@ def test_fig5_inputs_pick_the_paper_components():
         "x": (1.0, 50.0), "y": (2.0, 40.0), "z": (3.0, 50.0),
         "rx": (2.0, 40.0), "ry": (1.0, 50.0), "rz": (2.0, 60.0),
     }
-    for k, d in enumerate(DIRECTIONS):
+    for k, d in enumerate(AXES):
         assert (force[k], moment[k]) == expected[d], d
     f2, m2 = fig5_inputs(np.stack([wrench, -wrench]))
     assert f2.shape == (2, 6)

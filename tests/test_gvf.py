@@ -4,8 +4,9 @@ importance weighting, time scales, the horde, determinism and input validation."
 import numpy as np
 import pytest
 
+from peginhole.axes import AXES
 from peginhole.config import ParameterError
-from peginhole.learn.gvf import (BEHAVIOUR_POLICY, DIRECTIONS, GVF, TARGET_POLICY_1,
+from peginhole.learn.gvf import (BEHAVIOUR_POLICY, GVF, TARGET_POLICY_1,
                                  TARGET_POLICY_2, Horde, gamma_for_time_scale, scaled_cumulant,
                                  time_scale, to_signal_scale, true_returns)
 from peginhole.learn.tiles import TileCoder
@@ -318,7 +319,7 @@ def test_paper_target_policies_are_learned_from_behaviour_data_with_tile_coding(
     rng = np.random.default_rng(7)
     xs = coder.indices(rng.uniform(0, 1, (steps + 1, 2)))
     actions = rng.choice(6, size=steps, p=BEHAVIOUR_POLICY)
-    moves_along = lambda d: (lambda o, a, o2: float(a == DIRECTIONS.index(d)))
+    moves_along = lambda d: (lambda o, a, o2: float(a == AXES.index(d)))
     alpha = 0.05 / coder.n_active
     horde = Horde([
         GVF(coder.n_features, name="x_pi1", gamma=gamma, target=TARGET_POLICY_1, alpha=alpha,
@@ -341,10 +342,10 @@ def test_paper_target_policies_are_learned_from_behaviour_data_with_tile_coding(
 
 
 def test_paper_policies():
-    assert DIRECTIONS == ("x", "y", "z", "rx", "ry", "rz")
+    assert AXES == ("x", "y", "z", "rx", "ry", "rz")
     for p in (BEHAVIOUR_POLICY, TARGET_POLICY_1, TARGET_POLICY_2):
         assert sum(p) == pytest.approx(1.0) and min(p) > 0
-    assert BEHAVIOUR_POLICY[DIRECTIONS.index("z")] == 0.5  # "0.5 to move down along z"
+    assert BEHAVIOUR_POLICY[AXES.index("z")] == 0.5  # "0.5 to move down along z"
     assert TARGET_POLICY_1[0] > BEHAVIOUR_POLICY[0]  # pi1 translates along x more often
     # pi2 is further from mu than pi1 (total variation), as Fig. 10(b) discusses
     tv = lambda p: 0.5 * np.abs(np.subtract(p, BEHAVIOUR_POLICY)).sum()

@@ -2,13 +2,14 @@
 
 import numpy as np
 import pytest
-from test_direction_mlp import toy_dataset, toy_wrench  # the one toy contact model of the tests
 
+from peginhole.axes import MOVES
 from peginhole.config import ParameterError
 from peginhole.control.search import (
     DROP_THRESHOLD, SEARCH_STEP, MLPGuided, RandomWalk, Spiral, run_search, spiral_arc_length,
 )
-from peginhole.learn.direction_mlp import DIRECTIONS, LEFT, RIGHT, UP, MLPSettings, train_direction_mlp
+from peginhole.learn.direction_mlp import LEFT, RIGHT, UP, MLPSettings, train_direction_mlp
+from support.toy_contact import toy_dataset, toy_wrench  # the one toy contact model of the tests
 
 MM = 1e-3          # [m]
 CAPTURE = 0.5 * MM  # [m] radial clearance of the paper's 1 mm-clearance peg: it drops inside this
@@ -62,7 +63,7 @@ def test_drop_must_exceed_the_threshold():
 def test_mlp_guided_moves_the_labelled_direction():
     for label in range(4):
         move = MLPGuided(lambda w, k=label: k, step=0.7 * MM).next_step(np.zeros(2), np.zeros(6))
-        np.testing.assert_array_equal(move, DIRECTIONS[label] * 0.7 * MM)
+        np.testing.assert_array_equal(move, MOVES[label] * 0.7 * MM)
     with pytest.raises(ParameterError, match="classify returned 4"):
         MLPGuided(lambda w: 4).next_step(np.zeros(2), np.zeros(6))
 
@@ -154,7 +155,7 @@ def test_random_walk_is_reproducible_with_the_same_seed():
 def test_random_walk_directions_are_uniform():
     walk = RandomWalk(np.random.default_rng(0))
     moves = np.array([walk.next_step() for _ in range(4000)]) / SEARCH_STEP
-    counts = np.array([np.sum(np.all(moves == d, axis=1)) for d in DIRECTIONS])
+    counts = np.array([np.sum(np.all(moves == d, axis=1)) for d in MOVES])
     assert counts.sum() == 4000
     chi2 = np.sum((counts - 1000) ** 2 / 1000)
     assert chi2 < 16.3                                # p = 0.001 at 3 degrees of freedom

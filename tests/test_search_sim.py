@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from peginhole.config import ParameterError
+from peginhole.control import collection, map_probe, search
+from peginhole.control import force_loop as fl
 from peginhole.experiments import search_mlp as sm
 from peginhole.learn import direction_mlp as dm
 
@@ -17,7 +19,7 @@ QUADRANTS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
 
 @pytest.fixture(scope="module")
 def quiet_env():
-    env = sm.make_env(ft_noise=False)
+    env = fl.make_env(ft_noise=False)
     yield env
     env.close()
 
@@ -27,7 +29,7 @@ def test_moment_about_the_tip_points_away_from_the_hole_in_every_quadrant(quiet_
     crescent of its face outside the hole, on the far side: the moment about the tip,
     (-My, Mx), has a clear positive component along the offset in every quadrant. The
     reading is the sensor's, moved from the sensor origin to the tip (``M - r x F``)."""
-    loop = sm.ForceLoop(quiet_env)
+    loop = fl.ForceLoop(quiet_env)
     for q in QUADRANTS:
         info = loop.touch_down(2 * MM * q, seed=0)
         assert loop.settled
@@ -42,7 +44,7 @@ def test_a_press_does_not_depend_on_the_previous_press(quiet_env):
     """Resetting near the plate must not inherit Bullet's cached contacts: the same grid point
     gives a bit-identical reading whatever was pressed before it (and so whatever the split of
     the grid between processes)."""
-    loop = sm.ForceLoop(quiet_env)
+    loop = fl.ForceLoop(quiet_env)
     first = loop.touch_down(np.array([3 * MM, 2 * MM]), seed=1)["wrench"].copy()
     loop.touch_down(np.array([-5 * MM, 1 * MM]), seed=2)
     loop.touch_down(np.array([3.5 * MM, 2 * MM]), seed=3)
@@ -53,8 +55,8 @@ def test_a_press_does_not_depend_on_the_previous_press(quiet_env):
 def test_peg_over_the_hole_falls_and_counts_as_a_drop(quiet_env):
     """At the hole centre the force loop cannot settle: the peg keeps going down, and the probe
     reports a drop beyond the paper's 3 mm success threshold."""
-    loop = sm.ForceLoop(quiet_env, sm.PressSettings(settle_max_steps=200))
-    probe = sm.SimProbe(loop, seed=0)
+    loop = fl.ForceLoop(quiet_env, fl.PressSettings(settle_max_steps=200))
+    probe = search.SimProbe(loop, seed=0)
     probe(np.zeros(2))
     assert not loop.settled
     assert -loop.tip_z > 3 * MM
@@ -62,7 +64,7 @@ def test_peg_over_the_hole_falls_and_counts_as_a_drop(quiet_env):
 
 def test_bad_probe_mode_is_a_one_line_error(quiet_env):
     with pytest.raises(ParameterError, match="mode"):
-        sm.SimProbe(sm.ForceLoop(quiet_env), seed=0, mode="hover")
+        search.SimProbe(fl.ForceLoop(quiet_env), seed=0, mode="hover")
 
 
 def test_map_probe_interpolates_nodes_and_drops_where_the_peg_fell():
@@ -71,34 +73,34 @@ def test_map_probe_interpolates_nodes_and_drops_where_the_peg_fell():
     wrench[:, 3] = xy[:, 0]  # Mx = Px, linear: bilinear interpolation must be exact
     pz = np.where(np.all(xy == 0, axis=1), -2 * MM, 0.0)
     ds = dm.DirectionDataset.from_samples(wrench, np.column_stack([xy, pz]))
-    probe = sm.MapProbe(ds, 1 * MM, np.random.default_rng(0), noise=np.zeros(6))
+    probe = map_probe.MapProbe(ds, 1 * MM, np.random.default_rng(0), noise=np.zeros(6))
     w, drop = probe(np.array([0.3 * MM, 1.7 * MM]))
     assert w[3] == pytest.approx(0.3 * MM)
     assert drop == 0.0
-    assert probe(np.array([0.2 * MM, -0.3 * MM]))[1] > sm.DROP_THRESHOLD
+    assert probe(np.array([0.2 * MM, -0.3 * MM]))[1] > search.DROP_THRESHOLD
     with pytest.raises(ParameterError, match="square grid"):
-        sm.MapProbe(ds.subset(np.arange(len(ds) - 1)), 1 * MM, np.random.default_rng(0))
+        map_probe.MapProbe(ds.subset(np.arange(len(ds) - 1)), 1 * MM, np.random.default_rng(0))
 
 
 def test_quick_run_learns_above_chance_and_finds_the_hole_from_every_quadrant():
     """The issue's quick run: a coarse grid with the sensor noise on trains an MLP clearly
     above chance on four balanced classes, and the MLP-guided search in the simulator drops
     the peg into the hole from at least one of two starts in each quadrant."""
-    out = sm.collect_dataset(3, 3 * MM, 0.5 * MM, sm.PressSettings(), {"ft_noise": True}, progress=False)
+    out = collection.collect_dataset(3, 3 * MM, 0.5 * MM, fl.PressSettings(), {"ft_noise": True}, progress=False)
     ds = out["dataset"]
     assert out["settled"].mean() > 0.9
     model = sm.train_seed(0, ds)
     assert dm.evaluate(model, ds).accuracy > 0.4
-    env = sm.make_env(ft_noise=True)
+    env = fl.make_env(ft_noise=True)
     try:
         for q in QUADRANTS:
             ok = False
             for start in (2.5 * MM * q, np.array([1.5, 2.5]) * MM * q):
-                r = sm.search_hole(env, model, start, seed=5, max_steps=30)
+                r = search.search_hole(env, model, start, seed=5, max_steps=30)
                 assert np.all(r.trajectory[1:] - r.trajectory[:-1] != 0, axis=1).sum() == 0  # one axis per move
                 if r.success:
-                    assert r.drops[-1] > sm.DROP_THRESHOLD
-                    assert np.all(r.drops[:-1] <= sm.DROP_THRESHOLD)
+                    assert r.drops[-1] > search.DROP_THRESHOLD
+                    assert np.all(r.drops[:-1] <= search.DROP_THRESHOLD)
                     ok = True
                     break
             assert ok, f"no search from quadrant {q} reached the hole"
@@ -123,7 +125,7 @@ def test_filtered_noise_matches_the_sensor_model():
     spec = FTSensorSpec(bias_force=0.0, bias_torque=0.0, drift_force=0.0, drift_torque=0.0)
     model = FTSensorModel(spec, 1e-3, enabled=True, rng=np.random.default_rng(0))
     y = np.array([model.update(np.zeros(6)).copy() for _ in range(40000)])[100:]
-    np.testing.assert_allclose(y.std(axis=0), sm.filtered_sensor_noise(), rtol=0.05)
+    np.testing.assert_allclose(y.std(axis=0), map_probe.filtered_sensor_noise(), rtol=0.05)
 
 
 def test_random_starts_are_nodes_of_the_search_lattice_and_cover_the_square():
@@ -141,18 +143,18 @@ def test_map_readings_at_lattice_nodes_are_the_recorded_presses():
     xy = dm.grid_offsets(2 * MM, 0.5 * MM)
     wrench = np.random.default_rng(1).normal(size=(len(xy), 6))
     ds = dm.DirectionDataset.from_samples(wrench, np.column_stack([xy, np.zeros(len(xy))]))
-    probe = sm.MapProbe(ds, 0.5 * MM, np.random.default_rng(0), noise=np.zeros(6))
+    probe = map_probe.MapProbe(ds, 0.5 * MM, np.random.default_rng(0), noise=np.zeros(6))
     for i in (0, 7, 40, len(xy) - 1):
         np.testing.assert_allclose(probe(xy[i])[0], wrench[i], atol=1e-12)
 
 
 def test_direct_moves_and_point_seeds():
-    assert sm.min_moves(np.array([2.0, -1.0]) * MM, 0.5 * MM) == 6
-    assert sm.min_moves(np.array([0.2, 0.0]) * MM, 0.5 * MM) == 1
-    assert sm.min_moves(np.array([2.0, 0.0]) * MM, 0.5 * MM, capture=0.5 * MM) == 3
-    seeds = {sm.point_seed(0, i) for i in range(1000)}
+    assert search.min_moves(np.array([2.0, -1.0]) * MM, 0.5 * MM) == 6
+    assert search.min_moves(np.array([0.2, 0.0]) * MM, 0.5 * MM) == 1
+    assert search.min_moves(np.array([2.0, 0.0]) * MM, 0.5 * MM, capture=0.5 * MM) == 3
+    seeds = {collection.point_seed(0, i) for i in range(1000)}
     assert len(seeds) == 1000
-    assert sm.point_seed(0, 5) == sm.point_seed(0, 5) != sm.point_seed(1, 5)
+    assert collection.point_seed(0, 5) == collection.point_seed(0, 5) != collection.point_seed(1, 5)
 
 
 def test_config_rules_are_one_line_errors():

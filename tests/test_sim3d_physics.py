@@ -1,6 +1,6 @@
 """Physical tests of the 3D contact simulator: each must fail on a fake sim.
 
-Scenario code lives in :mod:`peginhole.sim.audit` (shared with the benchmark and the docs);
+Scenario code lives in ``benchmarks/audit.py`` (shared with the benchmark and the docs);
 the assertions and their bounds live here. Holes are kept shallow to keep the suite quick.
 """
 
@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
+import audit  # benchmarks/audit.py (pytest pythonpath)
 from peginhole.envs.insert import InsertEnv
-from peginhole.sim import audit
 
 PENETRATION_BOUND = 0.5  # [-] audit bound: wall penetration < this × clearance ...
 PENETRATION_ABS = 0.010  # [mm] ... and below 10 µm at every fit

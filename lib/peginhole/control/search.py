@@ -2,16 +2,22 @@
 
 The searching phase of paper 000: the peg touches down on the hole surface, the force loop
 holds the contact force along z, and an upper-level planner picks the next xy move; the peg is
-in the hole when it has dropped more than 3 mm below its start height. This module holds the
-planner side only:
+in the hole when it has dropped more than 3 mm below its start height. This module holds:
 
 - strategies, all with one interface ``next_step(xy, wrench) -> dxy`` [m]:
   :class:`MLPGuided` (the paper's: a classifier's label -> a 0.5 mm move),
   :class:`Spiral` (Archimedean spiral with the same step, a classic blind search) and
   :class:`RandomWalk` (a seeded lattice random walk, the naive baseline);
 - :func:`run_search`, the loop ``probe -> strategy -> probe ...`` with a success test and a
-  step cap, where ``probe(xy) -> (wrench, drop)`` is supplied by the caller (the notebook binds
-  it to the simulator and the hybrid force/position controller).
+  step cap, where ``probe(xy) -> (wrench, drop)`` is supplied by the caller;
+- :class:`SimProbe`, the live probe on the 3D simulator (touch down, then each move through
+  the force loop of :mod:`peginhole.control.force_loop`, as Section IV-A), and
+  :func:`search_hole`, the MLP search on an ``InsertEnv`` (also the search of the entire
+  process, notebook 02); a cheap stand-in probe read off a recorded collection is
+  :class:`peginhole.control.map_probe.MapProbe`;
+- measures of finished searches: :func:`min_moves`, :func:`is_cycling`,
+  :func:`force_regulated` (the safety-and-stability test of Section III-A-1) and
+  :func:`lateral_force_against_moves`.
 
 Frames and units: ``xy`` is the commanded peg position in the plane of the hole surface [m],
 in whatever frame the caller's probe uses (the strategies never see the hole position);
@@ -21,17 +27,21 @@ the peg tip is below its height at the start of the search [m], positive downwar
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from peginhole.axes import MOVES
 from peginhole.config import ParameterError
-from peginhole.learn.direction_mlp import DIRECTIONS, N_LABELS
+from peginhole.control.force_loop import MM, ForceLoop, PressSettings
+from peginhole.learn.direction_mlp import N_LABELS
 
 SEARCH_STEP = 0.5e-3        # [m] the paper's search increment ("set to 0.5 mm")
 DROP_THRESHOLD = 3e-3       # [m] success: the peg is more than 3 mm below its start height
+STRATEGIES = ("MLP", "spiral", "random walk")  # display names of the three strategies, in this order
 
 
 def _check_step(name: str, value: float) -> float:
@@ -87,7 +97,7 @@ class MLPGuided:
         if isinstance(label, bool) or not isinstance(label, (int, np.integer)) or not 0 <= label < N_LABELS:
             raise ParameterError(f"classify returned {label!r}; it must return one label in 0..{N_LABELS - 1}")
         self.last_label = int(label)
-        return DIRECTIONS[self.last_label] * self.step
+        return MOVES[self.last_label] * self.step
 
 
 def spiral_arc_length(theta, pitch: float) -> np.ndarray:
@@ -178,7 +188,7 @@ class RandomWalk:
         """Nothing to reset: the generator's stream simply continues."""
 
     def next_step(self, xy=None, wrench=None) -> np.ndarray:
-        return DIRECTIONS[int(self.rng.integers(N_LABELS))] * self.step
+        return MOVES[int(self.rng.integers(N_LABELS))] * self.step
 
 
 # ----------------------------------------------------------------------------- the search loop
@@ -277,5 +287,170 @@ def run_search(strategy: SearchStrategy, probe: Callable[[np.ndarray], tuple], s
                         np.array(drops), reason)
 
 
-__all__ = ["DROP_THRESHOLD", "MLPGuided", "RandomWalk", "SEARCH_STEP", "SearchResult",
-           "SearchStrategy", "Spiral", "run_search", "spiral_arc_length"]
+# ----------------------------------------------------------------------------- the search in the simulator
+MOVE_MODES = ("peck", "slide")  # how a search move is executed (see SimProbe)
+PECK_LIFT = 0.3 * MM  # [m] lift before a move: 0.1 mm left the arm's lateral stick force behind
+
+
+class SimProbe:
+    """``probe(xy) -> (wrench, drop)`` on the 3D simulator, for :func:`run_search` (Section IV-A).
+
+    The first call touches down at ``xy`` (reset above the plate, press until the force has
+    settled) and takes the tip height there as the start height; every later call moves the peg
+    by ``xy - last xy`` through the hybrid controller (the move waits for a settled force, then
+    the force loop settles again) and returns the settled sensor wrench and how far the tip is
+    below its start height. A peg over the hole keeps falling under the force loop and the
+    settle ends once it is ``stop_depth`` deep (so a success costs no more periods than needed).
+
+    ``xy`` is the commanded peg offset from the hole centre [m] (the strategies never use it;
+    a real robot would command base-frame positions instead).
+
+    Args:
+        loop: a :class:`ForceLoop` on an env.
+        seed: the env's reset seed (sensor noise of this search).
+        stop_depth: [m] fall depth at which a settle stops (default: just past the success drop).
+    """
+
+    def __init__(self, loop: ForceLoop, *, seed: int, stop_depth: float = DROP_THRESHOLD + 0.2 * MM,
+                 mode: str = "peck", lift: float = PECK_LIFT):
+        if mode not in MOVE_MODES:
+            raise ParameterError(f"mode = {mode!r} is not allowed: choose {', '.join(MOVE_MODES)}")
+        self.mode = mode
+        self.lift = float(lift)
+        self.loop = loop
+        self.seed = int(seed)
+        self.stop_depth = float(stop_depth)
+        self.xy: np.ndarray | None = None
+        self.z0 = 0.0
+        self.periods = 0
+        self.max_fz = 0.0
+        self.settled_fz: list[float] = []
+
+    def __call__(self, xy) -> tuple[np.ndarray, float]:
+        xy = np.asarray(xy, dtype=float)
+        if self.xy is None:
+            self.loop.touch_down(xy, seed=self.seed)
+            self.z0 = self.loop.tip_z
+        else:
+            if self.mode == "slide":
+                self.loop.move(xy - self.xy, stop_depth=self.stop_depth)
+            else:
+                self.loop.peck(xy - self.xy, lift=self.lift, stop_depth=self.stop_depth)
+        self.xy = xy.copy()
+        self.periods = len(self.loop.fz_trace)
+        self.max_fz = max(self.loop.fz_trace)
+        self.settled_fz.append(float(self.loop.wrench[2]))
+        return self.loop.wrench, float(self.z0 - self.loop.tip_z)
+
+
+def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings = PressSettings(),
+                step: float = 0.5 * MM, max_steps: int = 120, max_offset: float = 15 * MM,
+                mode: str = "peck", render: bool = False) -> SearchResult:
+    """The searching phase of paper 000 on ``env``: touch down at ``start_offset`` [m] from the
+    hole centre, then let ``model`` pick each ``step`` [m] move from the live wrench until the peg
+    has dropped more than 3 mm (Section IV-A).
+
+    This is the entry point of the entire-process experiment (notebook 02): after a success
+    the env is left with the peg in the hole and the force loop settled, ready for insertion.
+
+    Args:
+        env: an unwrapped ``InsertEnv`` (e.g. from :func:`make_env`); it is reset here.
+        model: a trained :class:`~peginhole.learn.direction_mlp.DirectionModel` (or any
+            callable wrench -> label in 0..3).
+        start_offset: ``(2,)`` start error of the peg from the hole centre [m].
+        seed: reset seed of the env (sensor noise).
+        press: the force loop's settings.
+        step, max_steps, max_offset: search increment [m], cap on moves, give-up distance [m].
+        mode: ``"peck"`` (lift 0.3 mm, move, press again: the default, see :class:`SimProbe`) or
+            ``"slide"`` (the move executed in contact by the hybrid controller).
+        render: also collect one RGB frame per move (returned in ``result.frames``).
+
+    Returns:
+        :class:`~peginhole.control.search.SearchResult` with extra attributes ``fz`` (the z force
+        of every control period), ``moves`` (the periods at which a move executed),
+        ``settled_fz`` (the settled z force after each move) and ``frames`` (when ``render``).
+    """
+    loop = ForceLoop(env, press)
+    if render:
+        loop.frames = []
+    probe = SimProbe(loop, seed=seed, mode=mode)
+    result = run_search(MLPGuided(model, step), probe, start_offset, max_steps=max_steps,
+                        max_offset=max_offset)
+    return SimSearch(**vars(result), fz=np.array(loop.fz_trace), moves=np.array(loop.moves, int),
+                     settled_fz=np.array(probe.settled_fz), frames=loop.frames or [])
+
+
+@dataclass(frozen=True)
+class SimSearch(SearchResult):
+    """A :class:`SearchResult` from the simulator, with the force loop's record."""
+
+    fz: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    moves: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    settled_fz: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    frames: list = field(default_factory=list)
+
+    def summary(self) -> dict:
+        """Plain numbers (no frames) for caching and tables."""
+        return {"success": self.success, "steps": self.steps, "reason": self.reason,
+                "start": self.trajectory[0].copy(), "max_fz": float(self.fz.max()) if self.fz.size else 0.0}
+
+
+# ----------------------------------------------------------------------------- measures of a search
+def min_moves(start: np.ndarray, step: float, capture: float = 0.0) -> int:
+    """Four-direction moves of ``step`` [m] from ``start`` [m] to within ``capture`` [m] of the
+    hole centre per axis; with ``capture = 0`` the claim's yardstick ``(|dx| + |dy|) / step``
+    (rounded up per axis)."""
+    return int(sum(max(0, math.ceil((abs(c) - capture) / step)) for c in np.asarray(start, float)))
+
+
+def is_cycling(result: SearchResult, window: int = 8) -> bool:
+    """True if a failed search spent its last ``window`` moves on at most two positions (two
+    neighbouring nodes whose predicted moves point at each other)."""
+    if result.success or len(result.trajectory) < window:
+        return False
+    tail = np.round(np.asarray(result.trajectory[-window:]) / 1e-6).astype(np.int64)
+    return len(np.unique(tail, axis=0)) <= 2
+
+
+def force_regulated(results: list[SimSearch], press: PressSettings, force_limit: float,
+                    ring: float = 2.0 * MM, level: float = 0.2 * MM) -> dict:
+    """The safety-and-stability test of Section III-A-1 over searches.
+
+    ``holds`` if (a) after every move on the flat plate (commanded more than ``ring`` [m] from
+    the hole centre, beyond the 0.5 mm radial clearance and the 1 mm chamfer, with the tip
+    within ``level`` [m] of its start height) the force settled in its band within the cap,
+    and (b) the z force never reached ``force_limit`` [N]. Elsewhere the peg may be sliding down
+    the chamfer, falling, or caught in the hole's mouth (then the arm no longer follows the
+    commanded xy), which no force loop settles; those moves are returned apart.
+
+    Returns ``holds``, ``fraction_settled`` (flat plate), ``max_fz`` [N], the settled forces
+    ``settled`` (flat plate) and ``settled_near`` (elsewhere) [N].
+    """
+    flat, near = [], []
+    for r in results:
+        for xy, fz, drop in zip(r.trajectory, r.settled_fz, r.drops):
+            on_plate = np.hypot(*xy) > ring and abs(drop) < level
+            (flat if on_plate else near).append(fz)
+    flat, near = np.array(flat), np.array(near)
+    in_band = np.abs(flat - press.force_target) <= press.force_band
+    max_fz = max(float(r.fz.max()) for r in results)
+    return {"fraction_settled": float(in_band.mean()) if flat.size else float("nan"), "max_fz": max_fz,
+            "holds": bool(in_band.all() and max_fz < force_limit), "settled": flat, "settled_near": near}
+
+
+def lateral_force_against_moves(results: list[SearchResult]) -> np.ndarray:
+    """Per move, the lateral sensor force [N] against the move just made, ``-F_xy . u``
+    (``u`` the move's unit vector): the friction a move in contact leaves behind."""
+    out = []
+    for r in results:
+        d = np.diff(np.asarray(r.trajectory), axis=0)
+        n = np.linalg.norm(d, axis=1)
+        ok = n > 0
+        u = d[ok] / n[ok, None]
+        out.append(-np.sum(np.asarray(r.wrenches)[1:][ok, :2] * u, axis=1))
+    return np.concatenate(out) if out else np.zeros(0)
+
+
+__all__ = ["DROP_THRESHOLD", "MLPGuided", "MOVE_MODES", "PECK_LIFT", "RandomWalk", "SEARCH_STEP", "STRATEGIES",
+           "SearchResult", "SearchStrategy", "SimProbe", "SimSearch", "Spiral", "force_regulated", "is_cycling",
+           "lateral_force_against_moves", "min_moves", "run_search", "search_hole", "spiral_arc_length"]

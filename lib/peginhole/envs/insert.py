@@ -11,7 +11,7 @@ from gymnasium import spaces
 
 from peginhole.config import ParameterError, check_range
 from peginhole.sim import arm3d
-from peginhole.sim.arm3d import InsertionSim, SimSpec, _cross, matrix_to_rotvec, rotvec_to_matrix
+from peginhole.sim.arm3d import InsertionSim, SimSpec, cross, matrix_to_rotvec, rotvec_to_matrix
 from peginhole.sim.ft_sensor import FTSensorSpec
 from peginhole.sim.geometry import PegHoleGeometry
 
@@ -249,7 +249,7 @@ class InsertEnv(gym.Env):
         k = int(np.argmax(tips[:, 2]))  # the shallower peg
         w = self.sim.wrench
         r = pos - self.sim.sensor_origin()  # sensor origin → TCP
-        w_tcp = np.concatenate([w[:3], w[3:] - _cross(r, w[:3])])
+        w_tcp = np.concatenate([w[:3], w[3:] - cross(r, w[:3])])
         return {
             "depth_mm": float((arm3d.PLATE_TOP_Z - tips[k, 2]) * 1e3),
             "wrench": self.sim.wrench.copy(),

@@ -31,9 +31,10 @@ import gymnasium as gym
 import numpy as np
 
 import peginhole  # noqa: F401  (registers the envs)
+from peginhole.axes import AXES
 from peginhole.config import NotebookConfig, ParameterError, bounded
 from peginhole.envs.impedance import VariableImpedanceWrapper, paper_gains_to_si
-from peginhole.learn.fql import DIRECTIONS, DirectionalFQL, state_inputs
+from peginhole.learn.fql import DirectionalFQL, state_inputs
 from peginhole.learn.fuzzy_reward import FuzzyReward, fig5_inputs
 from peginhole.seeding import seed_everything
 
@@ -55,7 +56,7 @@ INPUT_RANGES = {
     "ry": [(-0.2, 0.2), (-1.0, 1.0)],
     "rz": [(-0.2, 0.2), (-1.0, 1.0)],
 }
-INPUT_NAMES = {d: (f"V_{d}", ("F_" if d in "xyz" else "M_") + d[-1]) for d in DIRECTIONS}
+INPUT_NAMES = {d: (f"V_{d}", ("F_" if d in "xyz" else "M_") + d[-1]) for d in AXES}
 
 
 @dataclass
@@ -190,11 +191,11 @@ class Settings:
     def action_sets(self) -> dict[str, np.ndarray]:
         """Each direction's damping action set, SI (paper numbers x lever^2 for rotations)."""
         b = self.constant_si()
-        return {d: b[i] * self.scales(i) for i, d in enumerate(DIRECTIONS)}
+        return {d: b[i] * self.scales(i) for i, d in enumerate(AXES)}
 
     def action_sets_paper(self) -> dict[str, np.ndarray]:
         """The same sets in the paper's numbers."""
-        return {d: self.constant_b[i] * self.scales(i) for i, d in enumerate(DIRECTIONS)}
+        return {d: self.constant_b[i] * self.scales(i) for i, d in enumerate(AXES)}
 
     def reward(self) -> FuzzyReward:
         return FuzzyReward(goal_depth=self.goal_depth, k_max=self.k_max, force_max=self.force_max,
@@ -210,8 +211,8 @@ def make_env(settings: Settings, *, render: bool = False) -> VariableImpedanceWr
                      max_steps=s.k_max * s.hold_steps + 1, force_limit_n=s.force_limit,
                      torque_limit_nm=s.torque_limit, render_mode="rgb_array" if render else None)
     sets = s.action_sets()
-    lo = np.minimum([sets[d].min() for d in DIRECTIONS], s.constant_si())
-    hi = np.maximum([sets[d].max() for d in DIRECTIONS], s.constant_si())
+    lo = np.minimum([sets[d].min() for d in AXES], s.constant_si())
+    hi = np.maximum([sets[d].max() for d in AXES], s.constant_si())
     return VariableImpedanceWrapper(inner, inertia=paper_gains_to_si(s.inertia, s.lever), damping_range=(lo, hi),
                                     target_wrench=(0.0, 0.0, s.force_target, 0.0, 0.0, 0.0),
                                     hold_steps=s.hold_steps, max_steps=s.k_max)
@@ -222,7 +223,7 @@ def build_learner(settings: Settings, rng: np.random.Generator) -> DirectionalFQ
     s = settings
     sets = s.action_sets()
     learners = {}
-    for d in DIRECTIONS:
+    for d in AXES:
         one = DirectionalFQL.build({d: INPUT_RANGES[d]}, rng=rng, actions=sets[d],
                                    input_names={d: INPUT_NAMES[d]}, learning_rate=s.learning_rate,
                                    discount=s.discount, epsilon=s.epsilon)
@@ -362,7 +363,7 @@ def damping_sweep(settings: Settings, scales: Sequence[float], tilt_deg: float, 
 def insertion_gif(settings: Settings, q: dict[str, np.ndarray], tilt_deg: float, path, *, seed: int = 0) -> int:
     """Render one greedy insertion of a learned policy to an animated GIF; returns frames."""
     learner = build_learner(settings, np.random.default_rng(0))
-    for d in DIRECTIONS:
+    for d in AXES:
         learner[d].q[:] = q[d]
     env = make_env(settings, render=True)
     try:
@@ -436,7 +437,7 @@ def action_table(settings: Settings) -> str:
     """Markdown table: per direction, the baseline and the action set in paper numbers and SI."""
     paper, si, b = settings.action_sets_paper(), settings.action_sets(), settings.constant_si()
     rows = ["| direction | baseline (paper) | action set (paper) | action set (SI) | unit |", "|---|---|---|---|---|"]
-    for i, d in enumerate(DIRECTIONS):
+    for i, d in enumerate(AXES):
         unit = "N s/m" if i < 3 else "N m s/rad"
         rows.append(f"| {d} | {settings.constant_b[i]:g} | {', '.join(f'{v:.4g}' for v in paper[d])} | "
                     f"{', '.join(f'{v:.4g}' for v in si[d])} (baseline {b[i]:.4g}) | {unit} |")
@@ -451,11 +452,11 @@ def tasks_per_seed(n_tasks: int, n_seeds: int) -> int:
 
 def entire_process_available() -> dict[str, Any]:
     """Whether notebook 01's documented search function exists yet (section 7 runs only then)."""
-    from peginhole.experiments import search_mlp
+    from peginhole.control import search
 
-    ok = hasattr(search_mlp, "search_hole")
+    ok = hasattr(search, "search_hole")
     msg = ("notebook 01's search_hole is available" if ok else
-           "NOT RUN: notebook 01's search function (peginhole.experiments.search_mlp.search_hole) does "
+           "NOT RUN: notebook 01's search function (peginhole.control.search.search_hole) does "
            "not exist yet, so the entire process is not run and nothing is recorded for p1.sec4c.*")
     return {"available": ok, "message": msg}
 
@@ -463,10 +464,11 @@ def entire_process_available() -> dict[str, Any]:
 def search_model(seed: int, half_range: float, spacing: float, clearance: float, n_jobs: int = 1):
     """Notebook 01's classifier for the entire process: its data collection (Section III-A-2)
     on a ``spacing`` [m] grid over +-``half_range`` [m], then the paper's MLP fit."""
-    from peginhole.experiments import search_mlp as sm
+    from peginhole.control.collection import collect_dataset
+    from peginhole.control.force_loop import PressSettings
     from peginhole.learn import direction_mlp as dm
 
-    out = sm.collect_dataset(seed, half_range, spacing, sm.PressSettings(), {"clearance_mm": clearance * 1e3},
+    out = collect_dataset(seed, half_range, spacing, PressSettings(), {"clearance_mm": clearance * 1e3},
                              n_jobs=n_jobs, progress=False)
     model = dm.train_direction_mlp(out["dataset"], seed=seed)
     return {"model": model, "metrics": dm.evaluate(model, out["dataset"]).macro, "n_samples": len(out["dataset"])}
@@ -479,7 +481,7 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
     (uniform in +-``half_range`` [m] per axis, ``approach_height`` [m] above the plate):
 
     1. approach -- the z impedance loop (constant baseline) lowers the peg until it touches;
-    2. search -- notebook 01's :func:`peginhole.experiments.search_mlp.search_hole` (MLP +
+    2. search -- notebook 01's :func:`peginhole.control.search.search_hole` (MLP +
        hybrid force/position control, 0.5 mm moves) from that xy, until the peg drops 3 mm;
     3. insertion -- the learned FQL policy of this seed continues on the same env (no reset)
        until 36 mm or ``k_max`` steps.
@@ -488,20 +490,21 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
     phase outcomes, the mean wrench magnitudes of each phase (tasks x 3 x 6) and, if ``seed``
     is in ``render_seeds``, the frames of its first task.
     """
+    from peginhole.control.force_loop import APPROACH_HEIGHT, MM
+    from peginhole.control.search import search_hole
     from peginhole.envs.insert import InsertEnv
-    from peginhole.experiments import search_mlp as sm
 
     s = settings
     render = seed in tuple(render_seeds)
     rng = np.random.default_rng([seed, 4])
     learner = build_learner(s, np.random.default_rng(0))
-    for d in DIRECTIONS:
+    for d in AXES:
         learner[d].q[:] = q[d]
     mode = "rgb_array" if render else None
     common = dict(clearance_mm=s.clearance * 1e3, goal_depth_mm=s.goal_depth * 1e3, terminate_on_unsafe=False,
                   max_steps=10**9, force_limit_n=s.force_limit, torque_limit_nm=s.torque_limit, render_mode=mode)
     approach_env = InsertEnv(init_height_mm=approach_height * 1e3, **common)
-    task_env = InsertEnv(init_height_mm=sm.APPROACH_HEIGHT / sm.MM, **common)
+    task_env = InsertEnv(init_height_mm=APPROACH_HEIGHT / MM, **common)
     wrap = dict(inertia=paper_gains_to_si(s.inertia, s.lever),
                 damping_range=(0.5 * s.constant_si(), 2.0 * s.constant_si()),
                 target_wrench=(0.0, 0.0, s.force_target, 0.0, 0.0, 0.0))
@@ -526,8 +529,8 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
                 if info["wrench_tcp"][2] > 0.5 * s.force_target:
                     break
             # 2. search (notebook 01)
-            res = sm.search_hole(task_env, model, offset, seed=task_seed, max_steps=max_search_steps,
-                                 render=frames is not None)
+            res = search_hole(task_env, model, offset, seed=task_seed, max_steps=max_search_steps,
+                              render=frames is not None)
             if frames is not None:
                 frames.extend(res.frames)
             ok_search = bool(res.success)

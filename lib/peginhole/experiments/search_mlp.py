@@ -1,28 +1,23 @@
-"""Notebook 01 (paper 000, searching phase): its parameters, the simulator bindings and the
-thin composition functions its cells call.
+"""Notebook 01 (paper 000, searching phase): its parameters and the thin composition
+functions its cells call.
 
-Mechanisms live elsewhere: the eq. (1) force loop and the selection-matrix hybrid controller in
-:mod:`peginhole.control.impedance` / :mod:`peginhole.control.hybrid`, the labels, dataset and
-classifier in :mod:`peginhole.learn.direction_mlp`, the search strategies and loop in
-:mod:`peginhole.control.search`, the arm in :mod:`peginhole.envs.insert`. This module binds
-them to the simulator:
+Mechanisms live elsewhere:
 
-- :class:`ForceLoop` -- the hybrid force/position controller of Section III-A-1 driving
-  ``peginhole/Insert-v0`` (force along z to ``force_target``, x/y by position, attitude held;
-  a position step only once the force has been inside its band for ``steady_steps`` periods);
-- :func:`collect_dataset` -- the data-collection stage of Section III-A-2: the arm is *reset*
-  to each grid offset just above the plate (no driving across it), the force loop presses
-  until the force has settled, and the sensor wrench (noise model on) is recorded; rows of the
-  grid run in parallel processes and every point has its own seed, so the result does not
-  depend on how the grid was split;
-- :class:`SimProbe` -- ``probe(xy) -> (wrench, drop)`` for :func:`peginhole.control.search.run_search`
-  (touch down, then each move through the hybrid controller, as Section IV-A);
-- :func:`search_hole` -- the function the entire-process notebook (02) calls:
-  ``search_hole(env, model, start_offset) -> SearchResult`` (with :func:`make_env` for the scene
-  and :func:`trained_model` for a classifier trained on the dataset this notebook saved);
-- :class:`MapProbe` -- a cheap stand-in probe that reads the wrench off a *second*, independent
-  collection over the plate (bilinear between its nodes), used only for the many-start
-  comparison of strategies that the 3D simulator cannot afford (see the notebook).
+- the force loop of Section III-A-1 (:class:`~peginhole.control.force_loop.ForceLoop`, the
+  selection-matrix hybrid controller over eq. (1) driving ``peginhole/Insert-v0``) and the
+  scene (:func:`~peginhole.control.force_loop.make_env`) in :mod:`peginhole.control.force_loop`;
+- the data-collection stage of Section III-A-2 in :mod:`peginhole.control.collection`;
+- the labels, dataset and classifier in :mod:`peginhole.learn.direction_mlp`;
+- the search strategies, the search loop, the live simulator probe
+  (:class:`~peginhole.control.search.SimProbe`), :func:`~peginhole.control.search.search_hole`
+  (also the search of the entire-process notebook 02) and the measures of a search in
+  :mod:`peginhole.control.search`;
+- the recorded-map probe of the many-start comparison in :mod:`peginhole.control.map_probe`;
+- the figures in :mod:`peginhole.plotting.search`, the Markdown tables by
+  :func:`peginhole.plotting.markdown_table`.
+
+This module holds the notebook's :class:`Config`, its stages (:func:`collect`, :func:`run_seed`)
+and the tables and claim values it reads from their results.
 
 Units: SI at every function boundary (m, N, N m, s); the ``Config`` fields carry their unit in
 the name (``_mm``, ``_n``) because papermill parameters are literals a reader types.
@@ -30,27 +25,20 @@ the name (``_mm``, ``_n``) because papermill parameters are literals a reader ty
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
 from peginhole.config import NotebookConfig, ParameterError, bounded
-from peginhole.control.hybrid import HybridForcePositionController
-from peginhole.control.impedance import AdmittanceController
+from peginhole.control.collection import collect_dataset, point_seed
+from peginhole.control.force_loop import MM, ForceLoop, PressSettings, make_env
+from peginhole.control.map_probe import MapProbe, filtered_sensor_noise
 from peginhole.control.search import (
-    DROP_THRESHOLD, MLPGuided, RandomWalk, SearchResult, Spiral, run_search,
+    STRATEGIES, MLPGuided, RandomWalk, SimSearch, Spiral, force_regulated, is_cycling, min_moves, run_search,
+    search_hole,
 )
 from peginhole.learn import direction_mlp as dm
-
-MM = 1e-3  # [m/mm]
-M_VIRTUAL = 0.008  # [kg] eq. (1) virtual inertia, paper 000 Section IV ("set as 0.008")
-SELECT_Z = (0, 0, 1, 0, 0, 0)  # selection matrix S: force along the hole normal only
-APPROACH_HEIGHT = 0.05 * MM  # [m] reset height of the peg tip above the plate before a press
-CONTROL_DT = 0.008  # [s] the env's default control period (paper 000's T_c = 8 ms)
-MOVE_MODES = ("peck", "slide")  # how a search move is executed (see SimProbe)
-PECK_LIFT = 0.3 * MM  # [m] lift before a move: 0.1 mm left the arm's lateral stick force behind
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -148,427 +136,7 @@ class Config(NotebookConfig):
         return np.array([[-a, a], [a, a], [-a, -a], [a, -a]])
 
 
-# ----------------------------------------------------------------------------- the force loop
-@dataclass(frozen=True)
-class PressSettings:
-    """The force loop of Section III-A-1 (SI units)."""
-
-    force_target: float = 5.0  # [N] Fz the plate should push back with
-    force_band: float = 0.5  # [N] settled band around the target
-    steady_steps: int = 3  # [-] settled periods before a sample / a move
-    damping_z: float = 800.0  # [N s/m] B_d along z
-    settle_max_steps: int = 40  # [-] cap per settle (control periods)
-
-    def __post_init__(self):
-        for name in ("force_target", "force_band", "damping_z"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ParameterError(f"{name} = {v!r} must be a finite number > 0")
-        for name in ("steady_steps", "settle_max_steps"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ParameterError(f"{name} = {v!r} must be an integer >= 1")
-
-
-class ForceLoop:
-    """The hybrid force/position controller of paper 000 (Sec. III-A-1) on an ``InsertEnv``.
-
-    Force along z by eq. (1) (``AdmittanceController`` with ``M_d = 0.008``, ``B_d = damping_z``,
-    at the env's control period), position in x, y (queued steps executed only after the force
-    has been settled for ``steady_steps`` periods), attitude held. The wrench fed back is the
-    sensor's (``info["wrench"]``, base frame, at the sensor origin): only its z force is used.
-
-    Args:
-        env: a ``peginhole.envs.insert.InsertEnv`` (unwrapped).
-        press: :class:`PressSettings`.
-    """
-
-    def __init__(self, env, press: PressSettings = PressSettings()):
-        self.env = env
-        self.press = press
-        dt = env.substeps * env.sim.spec.physics_dt
-        B = np.array([1.0, 1.0, press.damping_z, 1.0, 1.0, 1.0])  # only z is used (S)
-        self.ctl = HybridForcePositionController(
-            SELECT_Z, AdmittanceController(M_VIRTUAL, B, dt), force_tolerance=press.force_band,
-            steady_steps=press.steady_steps)
-        self.target = np.array([0.0, 0.0, press.force_target, 0.0, 0.0, 0.0])
-        self.info: dict | None = None
-        self.fz_trace: list[float] = []
-        self.moves: list[int] = []  # indices into fz_trace where a position step executed
-        self.frames: list[np.ndarray] | None = None
-
-    def touch_down(self, offset: np.ndarray, *, seed: int) -> dict:
-        """Reset the arm with the peg tip ``APPROACH_HEIGHT`` above the plate at ``offset`` [m]
-        from the hole centre, then press until the force has settled (or the peg fell)."""
-        off = np.asarray(offset, dtype=float)
-        _, self.info = self.env.reset(seed=int(seed), options={"offset_mm": tuple(off / MM), "tilt_deg": (0.0, 0.0)})
-        self.ctl.reset()
-        self.fz_trace, self.moves = [], []
-        self.settle()
-        self._frame()
-        return self.info
-
-    def _period(self) -> bool:
-        dx, moved = self.ctl.step(self.info["wrench"], self.target)
-        _, _, _, _, self.info = self.env.step_pose(dx)
-        self.fz_trace.append(float(self.info["wrench"][2]))
-        if moved:
-            self.moves.append(len(self.fz_trace) - 1)
-        return moved
-
-    def settle(self, *, stop_depth: float | None = None) -> int:
-        """Run control periods until the force has been settled ``steady_steps`` times in a row
-        (and no move is pending), or the peg is ``stop_depth`` [m] into the hole, or the cap.
-        Returns the periods run."""
-        cap = self.press.settle_max_steps
-        for k in range(1, cap + 1):
-            self._period()
-            if not self.ctl.busy and self.ctl.steady_count >= self.press.steady_steps:
-                return k
-            if stop_depth is not None and self.info["depth_mm"] * MM > stop_depth:
-                return k
-        return cap
-
-    @property
-    def settled(self) -> bool:
-        return (not self.ctl.busy) and self.ctl.steady_count >= self.press.steady_steps
-
-    def move(self, dxy, *, stop_depth: float | None = None) -> int:
-        """Queue an xy step [m]; it executes once the force is steady; then settle again."""
-        step = np.zeros(6)
-        step[:2] = np.asarray(dxy, dtype=float)
-        self.ctl.command(step)
-        n = 0
-        while self.ctl.busy and n < self.press.settle_max_steps:
-            self._period()
-            n += 1
-        if self.ctl.busy:  # the force never settled: the paper's rule forbids the move
-            self.ctl.command(np.zeros(6))
-        n += self.settle(stop_depth=stop_depth)
-        self._frame()
-        return n
-
-    def peck(self, dxy, *, lift: float, stop_depth: float | None = None) -> int:
-        """Lift the peg ``lift`` [m] off the plate, step ``dxy`` [m] in free space, press again.
-
-        One period each for the lift and the step (pure position increments), then the force
-        loop approaches and settles as in :meth:`touch_down`. The reading after a move is then
-        taken in the same contact state as the collection's (a fresh press), not with the
-        sliding friction a move in contact leaves behind. Returns the periods run.
-        """
-        self.ctl.reset()
-        for delta in ((0.0, 0.0, float(lift)), (float(dxy[0]), float(dxy[1]), 0.0)):
-            _, _, _, _, self.info = self.env.step_pose(np.array([*delta, 0.0, 0.0, 0.0]))
-            self.fz_trace.append(float(self.info["wrench"][2]))
-        self.moves.append(len(self.fz_trace) - 1)
-        n = 2 + self.settle(stop_depth=stop_depth)
-        self._frame()
-        return n
-
-    def _frame(self) -> None:
-        if self.frames is not None:
-            self.frames.append(self.env.sim.render())
-
-    # readings
-    @property
-    def wrench(self) -> np.ndarray:
-        return np.asarray(self.info["wrench"], dtype=float).copy()
-
-    @property
-    def tip_z(self) -> float:
-        """Peg tip height above the plate top [m] (negative inside the hole)."""
-        return -self.info["depth_mm"] * MM
-
-    @property
-    def offset(self) -> np.ndarray:
-        """Measured lateral offset of the peg tip from the hole centre [m]."""
-        return np.asarray(self.info["offset_mm"], dtype=float) * MM
-
-
-def make_env(*, clearance_mm: float = 1.0, peg_diameter_mm: float = 30.0, ft_noise: bool = True,
-             render: bool = False):
-    """The ``Insert-v0`` scene of the search: one peg, the paper's 1 mm clearance, a 40 mm hole.
-
-    The episode cap and the unsafe-force termination of the env are not used here (the force
-    loop keeps its own cap); the reset height is :data:`APPROACH_HEIGHT`.
-    """
-    from peginhole.envs.insert import InsertEnv
-    return InsertEnv(clearance_mm=clearance_mm, peg_diameter_mm=peg_diameter_mm, ft_noise=ft_noise,
-                     init_height_mm=APPROACH_HEIGHT / MM, terminate_on_unsafe=False, max_steps=10**9,
-                     render_mode="rgb_array" if render else None)
-
-
-def point_seed(seed: int, index: int) -> int:
-    """Seed of one grid point: independent of how the grid is split between processes."""
-    return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1, dtype=np.uint32)[0])
-
-
-# ----------------------------------------------------------------------------- data collection
-def collect_points(offsets: np.ndarray, indices: np.ndarray, *, seed: int, press: PressSettings,
-                   env_kwargs: dict) -> dict:
-    """Press at each offset [m] (one reset each) and read the settled wrench.
-
-    Returns arrays: ``wrench`` (n, 6) [N, N m], ``position`` (n, 3) [m] (commanded Px, Py;
-    measured Pz of the tip relative to the plate top), ``settle_steps`` (n,), ``settled`` (n,),
-    ``measured_xy`` (n, 2) [m], ``max_fz`` (n,) [N], ``lever`` (n,) sensor origin to tip [m].
-    """
-    env = make_env(**env_kwargs)
-    try:
-        loop = ForceLoop(env, press)
-        n = len(offsets)
-        out = {"wrench": np.empty((n, 6)), "position": np.empty((n, 3)), "settle_steps": np.empty(n, int),
-               "settled": np.empty(n, bool), "measured_xy": np.empty((n, 2)), "max_fz": np.empty(n),
-               "lever": np.full(n, env.sim.tcp_offset)}
-        for i, (off, idx) in enumerate(zip(offsets, indices)):
-            loop.touch_down(off, seed=point_seed(seed, idx))
-            out["wrench"][i] = loop.wrench
-            out["position"][i] = (off[0], off[1], loop.tip_z)
-            out["settle_steps"][i] = len(loop.fz_trace)
-            out["settled"][i] = loop.settled
-            out["measured_xy"][i] = loop.offset
-            out["max_fz"][i] = max(loop.fz_trace)
-        return out
-    finally:
-        env.close()
-
-
-def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSettings, env_kwargs: dict,
-                    n_jobs: int = 1, progress: bool = True) -> dict:
-    """The data-collection stage of Section III-A-2 over the square grid, rows in parallel.
-
-    Args:
-        seed: collection seed (sensor noise of every point is derived from it and the point).
-        half_range, spacing: the grid [m] (:func:`peginhole.learn.direction_mlp.grid_offsets`).
-        press: the force loop.
-        env_kwargs: :func:`make_env` arguments.
-        n_jobs: processes; rows are dealt out in ``4 * n_jobs`` chunks.
-
-    Returns a dict with ``dataset`` (:class:`~peginhole.learn.direction_mlp.DirectionDataset`)
-    and the per-point diagnostics of :func:`collect_points`.
-    """
-    import joblib
-    from tqdm.auto import tqdm
-
-    xy = dm.grid_offsets(half_range, spacing)
-    n_side = int(round(math.sqrt(len(xy))))
-    rows = np.arange(len(xy)).reshape(n_side, n_side)
-    # a few chunks per process balance the load; small grids get one per process (each chunk
-    # builds its own scene, ~0.5 s)
-    n_chunks = max(1, min(n_side, int(n_jobs) * (4 if len(xy) > 1000 else 1)))
-    chunks = [c.ravel() for c in np.array_split(rows, n_chunks)]
-    job = joblib.delayed(collect_points)
-    calls = [job(xy[c], c, seed=seed, press=press, env_kwargs=env_kwargs) for c in chunks]
-    bar = tqdm(total=len(xy), desc=f"collect seed {seed}", mininterval=2.0, disable=not progress)
-    parts = []
-    if n_jobs == 1:
-        for call, c in zip(calls, chunks):
-            fn, args, kwargs = call
-            parts.append(fn(*args, **kwargs))
-            bar.update(len(c))
-    else:
-        par = joblib.Parallel(n_jobs=int(n_jobs), backend="loky", return_as="generator")
-        for part, c in zip(par(calls), chunks):
-            parts.append(part)
-            bar.update(len(c))
-    bar.close()
-    out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
-    meta = {"seed": int(seed), "grid_half_range_m": float(half_range), "grid_spacing_m": float(spacing),
-            "force_target_n": press.force_target, "force_band_n": press.force_band,
-            "steady_steps": press.steady_steps, "damping_z_n_s_per_m": press.damping_z,
-            "ft_noise": str(bool(env_kwargs.get("ft_noise", True))),
-            "clearance_m": env_kwargs.get("clearance_mm", 1.0) * MM,
-            "peg_diameter_m": env_kwargs.get("peg_diameter_mm", 30.0) * MM,
-            "sensor_to_tip_m": float(out["lever"][0]),
-            "frame": "robot base frame; moments about the F/T sensor origin; P relative to the hole centre"}
-    out["dataset"] = dm.DirectionDataset.from_samples(out["wrench"], out["position"], meta=meta)
-    return out
-
-
-# ----------------------------------------------------------------------------- the search in the simulator
-class SimProbe:
-    """``probe(xy) -> (wrench, drop)`` on the 3D simulator, for :func:`run_search` (Section IV-A).
-
-    The first call touches down at ``xy`` (reset above the plate, press until the force has
-    settled) and takes the tip height there as the start height; every later call moves the peg
-    by ``xy - last xy`` through the hybrid controller (the move waits for a settled force, then
-    the force loop settles again) and returns the settled sensor wrench and how far the tip is
-    below its start height. A peg over the hole keeps falling under the force loop and the
-    settle ends once it is ``stop_depth`` deep (so a success costs no more periods than needed).
-
-    ``xy`` is the commanded peg offset from the hole centre [m] (the strategies never use it;
-    a real robot would command base-frame positions instead).
-
-    Args:
-        loop: a :class:`ForceLoop` on an env.
-        seed: the env's reset seed (sensor noise of this search).
-        stop_depth: [m] fall depth at which a settle stops (default: just past the success drop).
-    """
-
-    def __init__(self, loop: ForceLoop, *, seed: int, stop_depth: float = DROP_THRESHOLD + 0.2 * MM,
-                 mode: str = "peck", lift: float = PECK_LIFT):
-        if mode not in MOVE_MODES:
-            raise ParameterError(f"mode = {mode!r} is not allowed: choose {', '.join(MOVE_MODES)}")
-        self.mode = mode
-        self.lift = float(lift)
-        self.loop = loop
-        self.seed = int(seed)
-        self.stop_depth = float(stop_depth)
-        self.xy: np.ndarray | None = None
-        self.z0 = 0.0
-        self.periods = 0
-        self.max_fz = 0.0
-        self.settled_fz: list[float] = []
-
-    def __call__(self, xy) -> tuple[np.ndarray, float]:
-        xy = np.asarray(xy, dtype=float)
-        if self.xy is None:
-            self.loop.touch_down(xy, seed=self.seed)
-            self.z0 = self.loop.tip_z
-        else:
-            if self.mode == "slide":
-                self.loop.move(xy - self.xy, stop_depth=self.stop_depth)
-            else:
-                self.loop.peck(xy - self.xy, lift=self.lift, stop_depth=self.stop_depth)
-        self.xy = xy.copy()
-        self.periods = len(self.loop.fz_trace)
-        self.max_fz = max(self.loop.fz_trace)
-        self.settled_fz.append(float(self.loop.wrench[2]))
-        return self.loop.wrench, float(self.z0 - self.loop.tip_z)
-
-
-def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings = PressSettings(),
-                step: float = 0.5 * MM, max_steps: int = 120, max_offset: float = 15 * MM,
-                mode: str = "peck", render: bool = False) -> SearchResult:
-    """The searching phase of paper 000 on ``env``: touch down at ``start_offset`` [m] from the
-    hole centre, then let ``model`` pick each ``step`` [m] move from the live wrench until the peg
-    has dropped more than 3 mm (Section IV-A).
-
-    This is the entry point of the entire-process experiment (notebook 02): after a success
-    the env is left with the peg in the hole and the force loop settled, ready for insertion.
-
-    Args:
-        env: an unwrapped ``InsertEnv`` (e.g. from :func:`make_env`); it is reset here.
-        model: a trained :class:`~peginhole.learn.direction_mlp.DirectionModel` (or any
-            callable wrench -> label in 0..3).
-        start_offset: ``(2,)`` start error of the peg from the hole centre [m].
-        seed: reset seed of the env (sensor noise).
-        press: the force loop's settings.
-        step, max_steps, max_offset: search increment [m], cap on moves, give-up distance [m].
-        mode: ``"peck"`` (lift 0.3 mm, move, press again: the default, see :class:`SimProbe`) or
-            ``"slide"`` (the move executed in contact by the hybrid controller).
-        render: also collect one RGB frame per move (returned in ``result.frames``).
-
-    Returns:
-        :class:`~peginhole.control.search.SearchResult` with extra attributes ``fz`` (the z force
-        of every control period), ``moves`` (the periods at which a move executed),
-        ``settled_fz`` (the settled z force after each move) and ``frames`` (when ``render``).
-    """
-    loop = ForceLoop(env, press)
-    if render:
-        loop.frames = []
-    probe = SimProbe(loop, seed=seed, mode=mode)
-    result = run_search(MLPGuided(model, step), probe, start_offset, max_steps=max_steps,
-                        max_offset=max_offset)
-    return SimSearch(**vars(result), fz=np.array(loop.fz_trace), moves=np.array(loop.moves, int),
-                     settled_fz=np.array(probe.settled_fz), frames=loop.frames or [])
-
-
-@dataclass(frozen=True)
-class SimSearch(SearchResult):
-    """A :class:`SearchResult` from the simulator, with the force loop's record."""
-
-    fz: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    moves: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
-    settled_fz: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    frames: list = field(default_factory=list)
-
-    def summary(self) -> dict:
-        """Plain numbers (no frames) for caching and tables."""
-        return {"success": self.success, "steps": self.steps, "reason": self.reason,
-                "start": self.trajectory[0].copy(), "max_fz": float(self.fz.max()) if self.fz.size else 0.0}
-
-
-# ----------------------------------------------------------------------------- the map probe (comparison only)
-FELL_DEPTH = 1.0 * MM  # [m] a collection point whose tip settled this far below the plate top fell into the hole
-
-
-class MapProbe:
-    """A cheap ``probe(xy) -> (wrench, drop)`` read off a collection over the plate.
-
-    The wrench is bilinear between the four nodes around ``xy`` (clamped at the grid's edge)
-    plus a fresh draw of the sensor's filtered white noise, so that a revisit does not repeat a
-    reading exactly; the peg "drops" (``drop = 2 * DROP_THRESHOLD``) where the nearest node is
-    one at which the peg fell into the hole during that collection (tip more than
-    :data:`FELL_DEPTH` below the plate top), else ``drop = 0``.
-
-    It stands in for :class:`SimProbe` in the many-start strategy comparison, where the 3D
-    simulator would need hours. Built on a noise-free collection whose nodes are the search
-    lattice (spacing = search step, starts on nodes), every reading of a four-direction search
-    is the simulator's own press at that node (a peck search presses afresh after every move)
-    plus the sensor's white noise; what it leaves out is the tare's residual offset (about
-    0.01 N, one per search) and the drift over a search (below 1e-3 N). The notebook checks it
-    against the simulator on common starts. Use a collection *independent* of the classifier's
-    training data.
-
-    Args:
-        dataset: a :class:`DirectionDataset` on a square grid (e.g. from :func:`collect_dataset`).
-        spacing: its node spacing [m].
-        rng: the caller's generator for the added noise.
-        noise: std of the added noise per wrench component ``(6,)`` [N, N m]; default: the
-            sensor model's white noise after its low-pass filter.
-    """
-
-    def __init__(self, dataset: dm.DirectionDataset, spacing: float, rng: np.random.Generator,
-                 noise: np.ndarray | None = None):
-        px, py = dataset.column("Px"), dataset.column("Py")
-        ix, iy = np.round(px / spacing).astype(int), np.round(py / spacing).astype(int)
-        nx, ny = ix.max() - ix.min() + 1, iy.max() - iy.min() + 1
-        if nx * ny != len(dataset):
-            raise ParameterError(f"dataset must be a full square grid of spacing {spacing!r} m "
-                                 f"({nx} x {ny} nodes expected, got {len(dataset)} samples)")
-        self.spacing = float(spacing)
-        self.x0, self.y0 = ix.min() * spacing, iy.min() * spacing
-        self.shape = (ny, nx)
-        self.wrench = np.empty((ny, nx, 6))
-        self.wrench[iy - iy.min(), ix - ix.min()] = dataset.wrench
-        self.fell = np.zeros((ny, nx), bool)
-        self.fell[iy - iy.min(), ix - ix.min()] = dataset.column("Pz") < -FELL_DEPTH
-        self.rng = rng
-        self.noise = filtered_sensor_noise() if noise is None else np.asarray(noise, float)
-
-    def node(self, xy) -> tuple[float, float]:
-        """Fractional node coordinates (column, row) of ``xy`` [m], clamped to the grid."""
-        cx = np.clip((xy[0] - self.x0) / self.spacing, 0, self.shape[1] - 1)
-        cy = np.clip((xy[1] - self.y0) / self.spacing, 0, self.shape[0] - 1)
-        return float(cx), float(cy)
-
-    def in_hole(self, xy) -> bool:
-        cx, cy = self.node(xy)
-        return bool(self.fell[int(round(cy)), int(round(cx))])
-
-    def __call__(self, xy) -> tuple[np.ndarray, float]:
-        cx, cy = self.node(np.asarray(xy, float))
-        i0, j0 = min(int(cy), self.shape[0] - 2), min(int(cx), self.shape[1] - 2)
-        ty, tx = cy - i0, cx - j0
-        w = ((1 - ty) * ((1 - tx) * self.wrench[i0, j0] + tx * self.wrench[i0, j0 + 1])
-             + ty * ((1 - tx) * self.wrench[i0 + 1, j0] + tx * self.wrench[i0 + 1, j0 + 1]))
-        w = w + self.noise * self.rng.standard_normal(6)
-        return w, (2 * DROP_THRESHOLD if self.fell[int(round(cy)), int(round(cx))] else 0.0)
-
-
-def filtered_sensor_noise() -> np.ndarray:
-    """Std ``(6,)`` [N, N m] of the sensor model's white noise after its first-order low-pass
-    (``sigma * sqrt(a / (2 - a))`` for ``y += a (x - y)``)."""
-    from peginhole.sim.arm3d import SimSpec
-    from peginhole.sim.ft_sensor import FTSensorSpec
-    s, dt = FTSensorSpec(), SimSpec().physics_dt
-    a = 1.0 if s.cutoff_hz == 0 else dt / (1.0 / (2 * math.pi * s.cutoff_hz) + dt)
-    return np.array([s.noise_force] * 3 + [s.noise_torque] * 3) * math.sqrt(a / (2 - a))
-
-
-STRATEGIES = ("MLP", "spiral", "random walk")
-
-
+# ----------------------------------------------------------------------------- the strategy comparison (map probe)
 def random_starts(rng: np.random.Generator, n: int, half_range: float, step: float) -> np.ndarray:
     """``(n, 2)`` start errors [m] uniform over the nodes of the search lattice (spacing
     ``step`` [m]) in the square ``±half_range`` [m], so that a four-direction search only visits
@@ -621,52 +189,6 @@ def sim_searches(seed: int, model, starts: np.ndarray, *, press: PressSettings, 
                                            disable=not progress))]
     finally:
         env.close()
-
-
-def min_moves(start: np.ndarray, step: float, capture: float = 0.0) -> int:
-    """Four-direction moves of ``step`` [m] from ``start`` [m] to within ``capture`` [m] of the
-    hole centre per axis; with ``capture = 0`` the claim's yardstick ``(|dx| + |dy|) / step``
-    (rounded up per axis)."""
-    return int(sum(max(0, math.ceil((abs(c) - capture) / step)) for c in np.asarray(start, float)))
-
-
-def force_regulated(results: list[SimSearch], press: PressSettings, force_limit: float,
-                    ring: float = 2.0 * MM, level: float = 0.2 * MM) -> dict:
-    """The safety-and-stability test of Section III-A-1 over searches.
-
-    ``holds`` if (a) after every move on the flat plate (commanded more than ``ring`` [m] from
-    the hole centre, beyond the 0.5 mm radial clearance and the 1 mm chamfer, with the tip
-    within ``level`` [m] of its start height) the force settled in its band within the cap,
-    and (b) the z force never reached ``force_limit`` [N]. Elsewhere the peg may be sliding down
-    the chamfer, falling, or caught in the hole's mouth (then the arm no longer follows the
-    commanded xy), which no force loop settles; those moves are returned apart.
-
-    Returns ``holds``, ``fraction_settled`` (flat plate), ``max_fz`` [N], the settled forces
-    ``settled`` (flat plate) and ``settled_near`` (elsewhere) [N].
-    """
-    flat, near = [], []
-    for r in results:
-        for xy, fz, drop in zip(r.trajectory, r.settled_fz, r.drops):
-            on_plate = np.hypot(*xy) > ring and abs(drop) < level
-            (flat if on_plate else near).append(fz)
-    flat, near = np.array(flat), np.array(near)
-    in_band = np.abs(flat - press.force_target) <= press.force_band
-    max_fz = max(float(r.fz.max()) for r in results)
-    return {"fraction_settled": float(in_band.mean()) if flat.size else float("nan"), "max_fz": max_fz,
-            "holds": bool(in_band.all() and max_fz < force_limit), "settled": flat, "settled_near": near}
-
-
-def lateral_force_against_moves(results: list[SearchResult]) -> np.ndarray:
-    """Per move, the lateral sensor force [N] against the move just made, ``-F_xy . u``
-    (``u`` the move's unit vector): the friction a move in contact leaves behind."""
-    out = []
-    for r in results:
-        d = np.diff(np.asarray(r.trajectory), axis=0)
-        n = np.linalg.norm(d, axis=1)
-        ok = n > 0
-        u = d[ok] / n[ok, None]
-        out.append(-np.sum(np.asarray(r.wrenches)[1:][ok, :2] * u, axis=1))
-    return np.concatenate(out) if out else np.zeros(0)
 
 
 # ----------------------------------------------------------------------------- notebook stages
@@ -790,20 +312,6 @@ def failure_regions(results: list[dict], strategy: str = "MLP", edges_mm=(0, 2, 
     return rows
 
 
-def markdown_table(rows: list[dict], digits: int = 2) -> str:
-    """Rows of dicts as a Markdown table (numbers rounded)."""
-    if not rows:
-        return "(no rows)"
-    keys = list(rows[0])
-    def fmt(v):
-        if isinstance(v, (float, np.floating)):
-            return "n/a" if not np.isfinite(v) else f"{v:.{digits}f}"
-        return str(v)
-    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
-    lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
-    return "\n".join(lines)
-
-
 def gif_frames(model, start, cfg: Config, *, seed: int = 0) -> tuple[SimSearch, list[np.ndarray]]:
     """One search in the simulator, rendered: the camera image after every settled probe beside
     the path and the drop so far (:func:`peginhole.plotting.search.search_gif_frames`)."""
@@ -884,19 +392,6 @@ def quadrant_moment_table(dataset: dm.DirectionDataset) -> list[dict]:
     return rows
 
 
-def confusion_and_field_figure(result: dict, cfg: Config):
-    from peginhole.plotting import plt
-    from peginhole.plotting import search as plots
-
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), constrained_layout=True,
-                             gridspec_kw={"width_ratios": [1, 1.45]})
-    plots.plot_confusion(axes[0], result["metrics"], title=f"confusion matrix (held-out, seed {result['seed']})")
-    step = max(1, int(round(1.0 / cfg.grid_spacing_mm)))
-    plots.plot_direction_field(axes[1], result["field"], arrows_every=step, hole_radius=hole_radius(cfg),
-                               title="predicted move over the grid (all samples)")
-    return fig
-
-
 def fig8_rows(results: list[dict], cfg: Config) -> list[dict]:
     """Steps of the four Fig 8 searches per seed, beside the fewest possible moves."""
     step = cfg.search_step_mm * MM
@@ -953,41 +448,6 @@ def map_reading_residuals(results: list[dict], map_data: dm.DirectionDataset, st
     empty = np.full(6, np.nan)
     return {"readings": len(d), "median": np.median(d, axis=0) if len(d) else empty,
             "p95": np.percentile(d, 95, axis=0) if len(d) else empty, "noise": filtered_sensor_noise()}
-
-
-def comparison_figure(results: list[dict], cfg: Config):
-    from peginhole.plotting import plt
-    from peginhole.plotting import search as plots
-
-    fig = plt.figure(figsize=(14, 4.4), constrained_layout=True)
-    gs = fig.add_gridspec(1, 4, width_ratios=[1, 1, 1.5, 1.5])
-    ax_rate, ax_steps = fig.add_subplot(gs[0]), fig.add_subplot(gs[1])
-    per = {name: [[_Outcome(bool(ok), int(st)) for ok, st in zip(r["comparison"][name]["success"],
-                                                                  r["comparison"][name]["steps"])]
-                  for r in results] for name in STRATEGIES}
-    plots.plot_strategy_comparison([ax_rate, ax_steps], per)
-    ax_rate.set_title(f"{len(results)} seeds x {len(results[0]['starts'])} starts", fontsize=10)
-    for j, name in enumerate(("MLP", "spiral")):
-        ax = fig.add_subplot(gs[2 + j])
-        c = results[0]["comparison"][name]
-        plots.plot_outcomes_over_starts(ax, results[0]["starts"], c["success"], steps=c["steps"],
-                                        title=f"{name}: outcome by start (seed 0)")
-    return fig
-
-
-@dataclass(frozen=True)
-class _Outcome:
-    success: bool
-    steps: int
-
-
-def is_cycling(result: SearchResult, window: int = 8) -> bool:
-    """True if a failed search spent its last ``window`` moves on at most two positions (two
-    neighbouring nodes whose predicted moves point at each other)."""
-    if result.success or len(result.trajectory) < window:
-        return False
-    tail = np.round(np.asarray(result.trajectory[-window:]) / 1e-6).astype(np.int64)
-    return len(np.unique(tail, axis=0)) <= 2
 
 
 def sim_failure_rows(results: list[dict]) -> list[dict]:

@@ -49,9 +49,6 @@ from peginhole.seeding import spawn_seeds
 UP, DOWN, LEFT, RIGHT = 0, 1, 2, 3
 LABEL_NAMES: tuple[str, ...] = ("up", "down", "left", "right")
 N_LABELS = len(LABEL_NAMES)
-DIRECTIONS = np.array([[0.0, 1.0], [0.0, -1.0], [-1.0, 0.0], [1.0, 0.0]])
-"""Unit xy move [-] of each label in the base frame, indexed by label code."""
-DIRECTIONS.setflags(write=False)
 
 COLUMNS: tuple[str, ...] = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "Px", "Py", "Pz")
 """Sample columns, paper 000 section III-A-2: wrench [N, N m] in the base frame, then the peg
@@ -637,7 +634,7 @@ def direction_field(model: DirectionModel, dataset: DirectionDataset, spacing: f
 
 
 __all__ = [
-    "COLUMNS", "COLUMN_UNITS", "DIRECTIONS", "DOWN", "DirectionDataset", "DirectionField",
+    "COLUMNS", "COLUMN_UNITS", "DOWN", "DirectionDataset", "DirectionField",
     "DirectionMetrics", "DirectionModel", "FEATURES", "LABEL_NAMES", "LEFT", "MLPSettings",
     "N_LABELS", "PAPER_ACCURACY", "PAPER_TABLE1", "RIGHT", "UP", "WRENCH_FEATURE_INDEX",
     "classification_metrics", "direction_field", "direction_labels", "evaluate", "grid_offsets",

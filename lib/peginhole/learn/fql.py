@@ -54,16 +54,11 @@ from peginhole.config import ParameterError, check_range
 from peginhole.learn.fuzzy import RuleBase, TriangularSets
 
 __all__ = [
-    "DIRECTIONS",
     "PAPER_ACTIONS",
     "DirectionalFQL",
     "FuzzyQLearner",
     "state_inputs",
 ]
-
-# The six impedance directions, in the order of a wrench [Fx, Fy, Fz, Mx, My, Mz] and of a
-# twist [Vx, Vy, Vz, Vrx, Vry, Vrz].
-DIRECTIONS = ("x", "y", "z", "rx", "ry", "rz")
 
 # Section IV-B: the damping action set of every rule. The paper gives no unit; the notebook
 # that uses these states its unit system.
@@ -325,7 +320,7 @@ class DirectionalFQL:
 
 
 def state_inputs(twist: np.ndarray | Sequence[float], wrench: np.ndarray | Sequence[float]) -> np.ndarray:
-    """The state pair of every direction, shape ``(6, 2)``: ``(V_j, F_j)`` in :data:`DIRECTIONS` order.
+    """The state pair of every direction, shape ``(6, 2)``: ``(V_j, F_j)`` in :data:`peginhole.axes.AXES` order.
 
     Section IV-B gives the state of ``B_d^rx`` as ``{V_rx, M_x}`` and says "the other
     directions' parameters are similar"; read literally, direction ``j`` uses its own velocity

@@ -55,8 +55,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from peginhole.axes import AXES
 from peginhole.config import ParameterError, check_positive, finite_array
-from peginhole.learn.fql import DIRECTIONS
 from peginhole.learn.fuzzy import FuzzySystem, RuleBase, TriangularSets
 
 __all__ = [
@@ -144,7 +144,7 @@ def fig5_inputs(wrench: np.ndarray | Sequence[float]) -> tuple[np.ndarray, np.nd
 
     Returns:
         ``(force, moment)``, each of shape ``wrench.shape[:-1] + (6,)`` in
-        :data:`peginhole.learn.fql.DIRECTIONS` order, as magnitudes (the sign of a contact
+        :data:`peginhole.axes.AXES` order, as magnitudes (the sign of a contact
         force says nothing about how bad it is).
     """
     w = np.abs(np.asarray(wrench, dtype=float))
@@ -152,8 +152,8 @@ def fig5_inputs(wrench: np.ndarray | Sequence[float]) -> tuple[np.ndarray, np.nd
         raise ParameterError(f"wrench must have 6 components [Fx, Fy, Fz, Mx, My, Mz], got shape {w.shape}")
     if not np.all(np.isfinite(w)):
         raise ParameterError("wrench must be finite")
-    force = np.stack([w[..., list(FIG5_INPUTS[d][0])].max(axis=-1) for d in DIRECTIONS], axis=-1)
-    moment = np.stack([w[..., list(FIG5_INPUTS[d][1])].max(axis=-1) for d in DIRECTIONS], axis=-1)
+    force = np.stack([w[..., list(FIG5_INPUTS[d][0])].max(axis=-1) for d in AXES], axis=-1)
+    moment = np.stack([w[..., list(FIG5_INPUTS[d][1])].max(axis=-1) for d in AXES], axis=-1)
     return force, moment
 
 

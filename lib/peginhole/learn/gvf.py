@@ -76,11 +76,9 @@ from typing import Any
 import numpy as np
 
 from peginhole.config import ParameterError, check_range
-from peginhole.learn.fql import DIRECTIONS
 
 __all__ = [
     "BEHAVIOUR_POLICY",
-    "DIRECTIONS",
     "GVF",
     "Horde",
     "TARGET_POLICY_1",
@@ -92,7 +90,7 @@ __all__ = [
     "true_returns",
 ]
 
-# Probabilities of choosing each motion direction, in the order of DIRECTIONS
+# Probabilities of choosing each motion direction, in the order of peginhole.axes.AXES
 # (x, y, z, rx, ry, rz). They do not depend on the state in the paper.
 BEHAVIOUR_POLICY = (0.1, 0.1, 0.5, 0.1, 0.1, 0.1)  # mu, eq. 19: "0.5 to move down along z"
 TARGET_POLICY_1 = (0.3, 0.1, 0.3, 0.1, 0.1, 0.1)  # pi^1, eq. 22: more x than mu

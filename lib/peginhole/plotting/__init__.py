@@ -59,3 +59,17 @@ def bars_beside_paper(ax, labels: Sequence[str], ours: Sequence[Sequence[float]]
     ax.set_ylabel(ylabel)
     ax.legend(frameon=False)
     return ax
+
+
+def markdown_table(rows: list[dict], digits: int = 2) -> str:
+    """Rows of dicts as a Markdown table (numbers rounded)."""
+    if not rows:
+        return "(no rows)"
+    keys = list(rows[0])
+    def fmt(v):
+        if isinstance(v, (float, np.floating)):
+            return "n/a" if not np.isfinite(v) else f"{v:.{digits}f}"
+        return str(v)
+    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
+    return "\n".join(lines)

@@ -7,14 +7,17 @@ Nothing is shown or saved here: the notebook calls ``run.savefig``. Lengths are 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.patches import Circle, Patch
 
+from peginhole.axes import MOVES
 from peginhole.config import ParameterError
+from peginhole.control.search import STRATEGIES
 from peginhole.learn.direction_mlp import (
-    DIRECTIONS, LABEL_NAMES, N_LABELS, PAPER_ACCURACY, PAPER_TABLE1, DirectionField, DirectionMetrics,
+    LABEL_NAMES, N_LABELS, PAPER_ACCURACY, PAPER_TABLE1, DirectionField, DirectionMetrics,
 )
 from peginhole.plotting import bars_beside_paper, mean_ci, plt
 
@@ -80,7 +83,7 @@ def plot_direction_field(ax, field: DirectionField, *, arrows_every: int = 5, sh
         gx, gy = np.meshgrid(x, y)
         lab = field.predicted[sl]
         ok = lab >= 0
-        d = DIRECTIONS[np.where(ok, lab, 0)]
+        d = MOVES[np.where(ok, lab, 0)]
         ax.quiver(gx[sl][ok], gy[sl][ok], d[..., 0][ok], d[..., 1][ok], pivot="mid",
                   scale=30, width=0.004, color="k", alpha=0.7)
     lim = max(abs(extent[0]), abs(extent[1]), abs(extent[2]), abs(extent[3]))
@@ -326,6 +329,45 @@ def search_gif_frames(result, renders: Sequence[np.ndarray], *, hole_radius: flo
     return frames
 
 
-__all__ = ["LABEL_COLOURS", "plot_force_settling", "search_gif_frames", "QUADRANT_TITLES", "plot_confusion", "plot_direction_field",
-           "plot_outcomes_over_starts", "plot_search_trajectories", "plot_strategy_comparison",
-           "plot_table1"]
+
+# ----------------------------------------------------------------------------- notebook 01 figures
+def confusion_and_field_figure(result: dict, cfg):
+    """The held-out confusion matrix and the predicted move over the grid of one seed's result
+    (``cfg``: notebook 01's ``Config``)."""
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), constrained_layout=True,
+                             gridspec_kw={"width_ratios": [1, 1.45]})
+    plot_confusion(axes[0], result["metrics"], title=f"confusion matrix (held-out, seed {result['seed']})")
+    step = max(1, int(round(1.0 / cfg.grid_spacing_mm)))
+    plot_direction_field(axes[1], result["field"], arrows_every=step, title="predicted move over the grid (all samples)",
+                         hole_radius=0.5 * (cfg.peg_diameter_mm + cfg.clearance_mm) * 1e-3)  # [m]
+    return fig
+
+
+def comparison_figure(results: list[dict], cfg):
+    """Success rate and steps of the three strategies over seeds, and the outcome by start of the
+    MLP and the spiral (seed 0)."""
+    fig = plt.figure(figsize=(14, 4.4), constrained_layout=True)
+    gs = fig.add_gridspec(1, 4, width_ratios=[1, 1, 1.5, 1.5])
+    ax_rate, ax_steps = fig.add_subplot(gs[0]), fig.add_subplot(gs[1])
+    per = {name: [[_Outcome(bool(ok), int(st)) for ok, st in zip(r["comparison"][name]["success"],
+                                                                  r["comparison"][name]["steps"])]
+                  for r in results] for name in STRATEGIES}
+    plot_strategy_comparison([ax_rate, ax_steps], per)
+    ax_rate.set_title(f"{len(results)} seeds x {len(results[0]['starts'])} starts", fontsize=10)
+    for j, name in enumerate(("MLP", "spiral")):
+        ax = fig.add_subplot(gs[2 + j])
+        c = results[0]["comparison"][name]
+        plot_outcomes_over_starts(ax, results[0]["starts"], c["success"], steps=c["steps"],
+                                  title=f"{name}: outcome by start (seed 0)")
+    return fig
+
+
+@dataclass(frozen=True)
+class _Outcome:
+    success: bool
+    steps: int
+
+
+__all__ = ["LABEL_COLOURS", "QUADRANT_TITLES", "comparison_figure", "confusion_and_field_figure", "plot_confusion",
+           "plot_direction_field", "plot_force_settling", "plot_outcomes_over_starts", "plot_search_trajectories",
+           "plot_strategy_comparison", "plot_table1", "search_gif_frames"]

@@ -79,7 +79,7 @@ class SimSpec:
 
 # ---------------------------------------------------------------------------- kinematics
 
-def _cross(a, b) -> np.ndarray:
+def cross(a, b) -> np.ndarray:
     """3-vector cross product (numpy's ``cross`` costs ~30x more on one pair)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
@@ -442,7 +442,7 @@ class InsertionSim:
         z = R[:, 2]
         W = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])
         f_ext = -f_flange - W
-        m_ext = -m_com - _cross(z * self.tool_body_com_z, f_flange) - _cross(z * self.tool_com_z, W)
+        m_ext = -m_com - cross(z * self.tool_body_com_z, f_flange) - cross(z * self.tool_com_z, W)
         return np.concatenate([f_ext, m_ext])
 
     def contacts(self) -> list[tuple]:

@@ -1,7 +1,9 @@
-"""Physical checks of the 3D simulator, shared by the tests, the benchmark and the docs.
+"""Physical checks of the 3D simulator, shared by the physical tests (``tests/test_sim3d_physics.py``),
+the benchmark (``bench_sim3d.py``) and the figures of ``docs/sim3d.md``.
 
 Each function runs a short scripted episode on :class:`peginhole.envs.insert.InsertEnv` and
-returns measured numbers; none asserts anything (the tests do).
+returns measured numbers; none asserts anything (the tests do). The tests import this module
+through pytest's ``pythonpath`` setting (``pyproject.toml``); the benchmark finds it beside itself.
 """
 
 from __future__ import annotations
@@ -40,10 +42,9 @@ def _make(**kw):
 def admittance_insert(env, *, B=COMPLIANT_B, K=0.0, force=PUSH_FORCE, max_steps: int = 200, seed: int = 0,
                       options: dict | None = None, stop_depth_mm: float | None = None) -> InsertResult:
     """Insert with eq. (1) of paper 000 in all six directions (force setpoint along −z)."""
-    env.reset(seed=seed, options=options)
+    _, info = env.reset(seed=seed, options=options)
     ctl = AdmittanceController(COMPLIANT_M, B, env.substeps * env.sim.spec.physics_dt, K=K)
     target = np.array([0.0, 0.0, force, 0.0, 0.0, 0.0])
-    info = env._info(unsafe=False, success=False)
     fmax = tmax = 0.0
     unsafe = 0
     k = 0
@@ -65,11 +66,10 @@ def position_push(env, *, speed_mm_per_step: float = 0.2, max_steps: int = 200, 
                   options: dict | None = None, force_stop_n: float | None = None,
                   stop_depth_mm: float | None = None) -> InsertResult:
     """Push straight down under pure position control (no force feedback)."""
-    env.reset(seed=seed, options=options)
+    _, info = env.reset(seed=seed, options=options)
     delta = np.array([0.0, 0.0, -speed_mm_per_step * 1e-3, 0.0, 0.0, 0.0])
     fmax = tmax = 0.0
     unsafe = 0
-    info = env._info(unsafe=False, success=False)
     goal = stop_depth_mm if stop_depth_mm is not None else env.goal_depth * 1e3
     k = 0
     for k in range(1, max_steps + 1):
@@ -116,11 +116,10 @@ def press_setpoint(env, *, force: float = 10.0, B_z: float = 1000.0, steps: int 
     Returns the measured Fz trace and, at the end, the sensor wrench next to the contact
     normal forces summed over the contact points.
     """
-    env.reset(seed=seed, options={"offset_mm": offset_mm, "tilt_deg": (0.0, 0.0)})
+    _, info = env.reset(seed=seed, options={"offset_mm": offset_mm, "tilt_deg": (0.0, 0.0)})
     huge = 1e12  # lateral and rotational directions held (position control)
     ctl = AdmittanceController(COMPLIANT_M, [huge, huge, B_z, huge, huge, huge], env.substeps * env.sim.spec.physics_dt)
     target = np.array([0.0, 0.0, force, 0.0, 0.0, 0.0])
-    info = env._info(unsafe=False, success=False)
     fz = []
     for _ in range(steps):
         _, _, _, _, info = env.step_pose(ctl.step(info[WRENCH_KEY], target))
@@ -141,10 +140,9 @@ def offset_information(env, *, offset_mm: float = 2.0, n_dirs: int = 12, force: 
     for i in range(n_dirs):
         phi = 2.0 * math.pi * i / n_dirs
         d = np.array([math.cos(phi), math.sin(phi)])
-        env.reset(seed=i, options={"offset_mm": tuple(offset_mm * d), "tilt_deg": (0.0, 0.0)})
+        _, info = env.reset(seed=i, options={"offset_mm": tuple(offset_mm * d), "tilt_deg": (0.0, 0.0)})
         ctl = AdmittanceController(COMPLIANT_M, B, env.substeps * env.sim.spec.physics_dt)
         target = np.array([0.0, 0.0, force, 0.0, 0.0, 0.0])
-        info = env._info(unsafe=False, success=False)
         ms = []
         for k in range(steps):
             _, _, _, _, info = env.step_pose(ctl.step(info[WRENCH_KEY], target))
