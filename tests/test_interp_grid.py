@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from peginhole.config import ParameterError
-from peginhole.learn.insertion_pg import paper_grid
+from peginhole.control.insertion_pg import paper_grid
 from peginhole.learn.interp_grid import InterpGrid
 
 

@@ -1,4 +1,4 @@
-"""The paper-002 learner on the planar arm (peginhole.learn.insertion_pg)."""
+"""The paper-002 task and learner on the planar arm (peginhole.sim.planar_task, peginhole.control.insertion_pg)."""
 
 from __future__ import annotations
 
@@ -6,19 +6,20 @@ import numpy as np
 import pytest
 
 from peginhole.config import ParameterError
-from peginhole.learn import insertion_pg as L
+from peginhole.control import insertion_pg as L
+from peginhole.sim import planar_task
 
-SHORT = L.Settings(duration=0.3)
+SHORT = planar_task.Settings(duration=0.3)
 
 
 def test_stage_cost_adds_the_force_term_only_above_the_threshold():
-    s = L.Settings(c1=100.0, c2=0.1, gamma=3.0)
+    s = planar_task.Settings(c1=100.0, c2=0.1, gamma=3.0)
     pose = np.array([[0.01, -0.03 + 0.02, 0.3], [0.0, -0.03, 0.0]])
     below = np.array([[1.0, -1.0, 0.5], [0.0, 0.0, 0.0]])  # sum |k phi| = 2.5 < 3
     above = np.array([[2.0, -1.5, 0.5], [0.0, 0.0, 0.0]])  # 4 >= 3
     pos = 100.0 * (0.01**2 + 0.02**2)
-    np.testing.assert_allclose(L.stage_cost(pose, below, s), [pos, 0.0])
-    np.testing.assert_allclose(L.stage_cost(pose, above, s), [pos + 0.1 * 4.0, 0.0])
+    np.testing.assert_allclose(planar_task.stage_cost(pose, below, s), [pos, 0.0])
+    np.testing.assert_allclose(planar_task.stage_cost(pose, above, s), [pos + 0.1 * 4.0, 0.0])
 
 
 def test_same_seed_same_learning_curve():
@@ -56,7 +57,7 @@ def test_control_period_must_be_a_multiple_of_the_base_period():
 def test_learning_lowers_the_cost_at_original_stiffness():
     """A loose check that Algorithm 1 learns: over four independent 1x learners, the
     unperturbed cost of the last 10 of 40 trials is below that of the first 10."""
-    settings = L.Settings()
+    settings = planar_task.Settings()
     r = L.train([L.Condition(1.0)] * 4, settings, 40, np.random.default_rng(0))
     first, last = r.curves[:, :10].mean(), r.curves[:, -10:].mean()
     assert last < 0.85 * first, (first, last)

@@ -8,8 +8,8 @@ import numpy as np
 from gymnasium import spaces
 
 from peginhole.config import ParameterError, check_range
-from peginhole.learn.insertion_pg import BASE_PERIOD, Settings, sample_starts, stage_cost
 from peginhole.sim import planar
+from peginhole.sim.planar_task import BASE_PERIOD, Settings, sample_starts, stage_cost
 
 
 class PlanarCompliantEnv(gym.Env):

@@ -1,6 +1,7 @@
 """Notebook 04 (paper 002, passive compliance): its parameters and the thin composition
-functions it calls. Mechanisms live in :mod:`peginhole.sim.planar` and
-:mod:`peginhole.learn.insertion_pg`; this module only wires them into the paper's tables.
+functions it calls. Mechanisms live in :mod:`peginhole.sim.planar`, the task in
+:mod:`peginhole.sim.planar_task` and the learner in :mod:`peginhole.control.insertion_pg`;
+this module only wires them into the paper's tables.
 
 One learning seed trains every condition of Tables II-IV and Fig. 8 at once (all arms in one
 pymunk space, :func:`train_and_evaluate_seed`), then evaluates each learned policy in the
@@ -16,9 +17,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from peginhole.config import NotebookConfig, ParameterError, bounded
-from peginhole.learn import insertion_pg as L
+from peginhole.control import insertion_pg as L
 from peginhole.seeding import seed_everything
-from peginhole.sim import planar
+from peginhole.sim import planar, planar_task
 
 # paper values used for plot annotations only (the ledger reads data/paper_claims.yaml)
 PAPER_TABLE2 = {1.0: 1.0, 2.0: 0.9, 3.0: 0.5, 4.0: 0.0, 8.0: 0.0}
@@ -71,15 +72,15 @@ class Config(NotebookConfig):
     def check(self) -> None:
         if len(self.sigma_z) != 3 or len(self.w_max) != 3:
             raise ParameterError("sigma_z and w_max need three values (x, y, theta)")
-        steps = self.slow_period / L.BASE_PERIOD
+        steps = self.slow_period / planar_task.BASE_PERIOD
         if abs(steps - round(steps)) > 1e-9:
             raise ParameterError(f"slow_period = {self.slow_period!r} must be a multiple of 0.01 s")
         if 1.0 not in self.stiffness:
             raise ParameterError("stiffness must include 1.0 (the original arm)")
 
     # ---------------------------------------------------------------- derived
-    def settings(self) -> L.Settings:
-        return L.Settings(duration=self.duration, alpha=self.alpha, sigma_z=tuple(self.sigma_z),
+    def settings(self) -> planar_task.Settings:
+        return planar_task.Settings(duration=self.duration, alpha=self.alpha, sigma_z=tuple(self.sigma_z),
                           w_max=tuple(self.w_max), c1=self.c1, c2=self.c2, gamma=self.gamma)
 
     def conditions(self) -> dict[str, L.Condition]:
@@ -98,7 +99,7 @@ def _x(s: float) -> str:
 
 
 # ---------------------------------------------------------------- one seed
-def train_and_evaluate_seed(seed: int, conditions: dict[str, L.Condition], settings: L.Settings,
+def train_and_evaluate_seed(seed: int, conditions: dict[str, L.Condition], settings: planar_task.Settings,
                             trials: int, tests: int) -> dict[str, Any]:
     """Algorithm 1 for every condition (300 trials), then ``tests`` evaluations of each
     learned policy from the same random starts, plus the 1x policy in the 0.5 mm gap.
@@ -110,7 +111,7 @@ def train_and_evaluate_seed(seed: int, conditions: dict[str, L.Condition], setti
     names, conds = list(conditions), list(conditions.values())
     result = L.train(conds, settings, trials, rng)
     test_rng = np.random.default_rng([seed, 1])  # the tests' starts and encoder noise
-    starts = L.sample_starts(test_rng, tests, settings)
+    starts = planar_task.sample_starts(test_rng, tests, settings)
     ev = L.evaluate(result.W, conds, settings, tests, test_rng, starts=starts, record=True)
     gap = L.evaluate(result.W[[names.index("table2/1x")]], [conds[names.index("table2/1x")]],
                      settings, tests, test_rng, starts=starts, hole_width=SMALL_GAP_HOLE)
@@ -186,7 +187,7 @@ def weight_signs(W: np.ndarray, visits: np.ndarray, grid=None, min_visits: float
             "n_nodes": {"x": int(fx.sum()), "y": int(fy.sum()), "theta": int(ft.sum())}}
 
 
-def approach_rollouts(W: np.ndarray, settings: L.Settings, *, offsets=(0.03, -0.03), n: int = 3,
+def approach_rollouts(W: np.ndarray, settings: planar_task.Settings, *, offsets=(0.03, -0.03), n: int = 3,
                       seed: int = 0) -> dict[str, L.Rollout]:
     """Noise-free rollouts of one learned 1x policy from the right (+x) and the left (-x) of
     the hole, ``n`` each at heights spread around the estimated start (Fig. 7)."""
@@ -222,7 +223,7 @@ def insertion_frames(r: L.Rollout, index: int = 0, label: str = "", every: int =
             for k, th in enumerate(r.thetas[index]) if k % every == 0]
 
 
-def hand_policy_success(stiffness, settings: L.Settings, tests: int, seed: int = 0,
+def hand_policy_success(stiffness, settings: planar_task.Settings, tests: int, seed: int = 0,
                         gains=(50.0, 3.0, 0.5)) -> dict[str, np.ndarray]:
     """A control experiment, not in the paper: the linear grid policy
     ``w = (-k_x x, -F, -k_theta theta)`` (centre in x, push down, keep upright; gains
@@ -259,12 +260,12 @@ def write_seed_records(run, results: list[dict], seeds) -> list:
     return paths
 
 
-def success_at_end(W: np.ndarray, seed: int, settings: L.Settings, tests: int) -> dict[str, np.ndarray]:
+def success_at_end(W: np.ndarray, seed: int, settings: planar_task.Settings, tests: int) -> dict[str, np.ndarray]:
     """Re-run one seed's 1x tests (same starts as :func:`train_and_evaluate_seed`) and score
     them two ways: the peg bottom came within 5 mm of the hole floor at any time (the
     notebook's success), and it is still there at the last control step (t = duration - 0.01 s)."""
     rng = np.random.default_rng([seed, 1])
-    starts = L.sample_starts(rng, tests, settings)
+    starts = planar_task.sample_starts(rng, tests, settings)
     r = L.evaluate(W[None], [L.Condition(1.0)], settings, tests, rng, starts=starts, record=True)
     last = r.poses[:, -1]
     held = (np.abs(last[:, 0]) < settings.hole_width / 2) & \
