@@ -470,9 +470,12 @@ def trained_model(seed: int = 0, *, quick: bool = False, out_dir: str = "") -> d
 
     Example (the entire process of notebook 02)::
 
+        from peginhole.control.force_loop import make_env
+        from peginhole.control.search import search_hole
+
         model = search_mlp.trained_model(0)
-        env = search_mlp.make_env()
-        result = search_mlp.search_hole(env, model, np.array([4e-3, -3e-3]), seed=1)
+        env = make_env()
+        result = search_hole(env, model, np.array([4e-3, -3e-3]), seed=1)
         # result.success -> the peg is in the hole, the force loop settled; insert from here
     """
     from peginhole import paths
