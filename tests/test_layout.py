@@ -1,6 +1,6 @@
 """The package's dependency rules, read from the import statements of ``lib/peginhole``.
 
-- Dependencies point down: the neutral modules (``axes``, ``config``, ``seeding``, ``paths``)
+- Dependencies point down: the neutral modules (``axes``, ``config``, ``seeding``, ``paths``, ``progress``)
   import nothing else of the package; ``sim`` imports no ``control``, ``envs`` or ``learn``;
   ``learn`` imports no ``sim`` or ``envs``; nothing below ``experiments`` imports it.
 - No experiments module imports another (each composes one notebook from the package).
@@ -19,15 +19,15 @@ import pytest
 
 from peginhole import paths
 
-NEUTRAL = {"axes", "config", "seeding", "paths"}
+NEUTRAL = {"axes", "config", "seeding", "paths", "progress"}
 # what each part may import besides itself and the neutral modules
 ALLOWED = {
     "sim": set(),
     "learn": set(),
     "control": {"sim", "learn", "envs"},
     "envs": {"sim", "control", "plotting"},
-    "plotting": {"sim", "learn", "control"},
-    "experiments": {"sim", "learn", "control", "envs", "plotting", "run", "__init__"},  # __init__ registers the envs
+    "plotting": {"sim", "learn", "control", "ledger"},  # ledger: the papers' numbers beside ours
+    "experiments": {"sim", "learn", "control", "envs", "plotting", "run", "ledger", "__init__"},  # __init__ registers the envs
     "ledger": set(),
     "run": {"ledger"},
     "runner": {"ledger"},
