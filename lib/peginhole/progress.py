@@ -3,11 +3,14 @@
 In a notebook kernel a tqdm bar on standard error leaves every intermediate state (and a
 warning when ipywidgets is missing) in the saved output. :class:`Progress` instead shows one
 line through an IPython display handle and rewrites it in place, so the executed notebook keeps
-only the final line (``seeds: 5/5 in 41 s``). Outside a kernel it is a plain tqdm bar.
+only the final line (``seeds: 5/5 in 41 s``). In a terminal it is a plain tqdm bar; elsewhere
+(worker processes, whose standard error a notebook kernel would otherwise collect, and logs) it
+shows nothing.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Iterable, Iterator
 from typing import Any, TypeVar
@@ -44,7 +47,7 @@ class Progress:
         if _in_kernel():
             from IPython.display import display
             self._handle = display(self._text(), display_id=True)
-        else:
+        elif sys.stderr is not None and sys.stderr.isatty():
             from tqdm import tqdm
             self._bar = tqdm(total=self.total, desc=desc, mininterval=mininterval)
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from peginhole.control.force_loop import MM, ForceLoop, PressSettings, make_env
 from peginhole.learn import direction_mlp as dm
+from peginhole.progress import Progress
 
 
 def point_seed(seed: int, index: int) -> int:
@@ -67,7 +68,6 @@ def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSe
     and the per-point diagnostics of :func:`collect_points`.
     """
     import joblib
-    from tqdm.auto import tqdm
 
     xy = dm.grid_offsets(half_range, spacing)
     n_side = int(round(math.sqrt(len(xy))))
@@ -78,7 +78,7 @@ def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSe
     chunks = [c.ravel() for c in np.array_split(rows, n_chunks)]
     job = joblib.delayed(collect_points)
     calls = [job(xy[c], c, seed=seed, press=press, env_kwargs=env_kwargs) for c in chunks]
-    bar = tqdm(total=len(xy), desc=f"collect seed {seed}", mininterval=2.0, disable=not progress)
+    bar = Progress(len(xy), f"collect seed {seed}", disable=not progress, mininterval=2.0)
     parts = []
     if n_jobs == 1:
         for call, c in zip(calls, chunks):

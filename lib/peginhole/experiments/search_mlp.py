@@ -39,6 +39,7 @@ from peginhole.control.search import (
     search_hole,
 )
 from peginhole.learn import direction_mlp as dm
+from peginhole.progress import progress as with_progress
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -155,8 +156,6 @@ def compare_strategies(seed: int, model, map_data: dm.DirectionDataset, map_spac
 
     Returns ``{strategy: {"success": (n,), "steps": (n,), "reason": [...], "end": (n, 2)}}``.
     """
-    from tqdm.auto import tqdm
-
     rng = np.random.default_rng([int(seed), 7])
     probe = MapProbe(map_data, map_spacing, rng)
     makers = {"MLP": lambda: MLPGuided(model, step), "spiral": lambda: Spiral(step),
@@ -164,7 +163,7 @@ def compare_strategies(seed: int, model, map_data: dm.DirectionDataset, map_spac
     out = {}
     for name, make in makers.items():
         res = [run_search(make(), probe, s, max_steps=max_steps, max_offset=max_offset)
-               for s in tqdm(starts, desc=f"{name} (seed {seed})", mininterval=2.0, disable=not progress)]
+               for s in with_progress(starts, f"{name} (seed {seed})", disable=not progress, mininterval=2.0)]
         out[name] = {"success": np.array([r.success for r in res]), "steps": np.array([r.steps for r in res]),
                      "reason": [r.reason for r in res], "end": np.array([r.trajectory[-1] for r in res])}
     return out
@@ -179,14 +178,12 @@ def train_seed(seed: int, dataset: dm.DirectionDataset) -> dm.DirectionModel:
 def sim_searches(seed: int, model, starts: np.ndarray, *, press: PressSettings, env_kwargs: dict,
                  step: float, max_steps: int, mode: str = "peck", progress: bool = True) -> list[SimSearch]:
     """MLP searches in the 3D simulator from each of ``starts`` [m] (one env, reset per search)."""
-    from tqdm.auto import tqdm
-
     env = make_env(**env_kwargs)
     try:
         return [search_hole(env, model, s, seed=point_seed(seed, 10_000 + i), press=press, step=step,
                             max_steps=max_steps, mode=mode)
-                for i, s in enumerate(tqdm(starts, desc=f"3D searches (seed {seed})", mininterval=2.0,
-                                           disable=not progress))]
+                for i, s in enumerate(with_progress(starts, f"3D searches (seed {seed})", disable=not progress,
+                                                mininterval=2.0))]
     finally:
         env.close()
 
