@@ -108,9 +108,9 @@ def pressed():
 
 def test_the_plate_top_is_compliant_and_its_body_rigid(pressed):
     """A flat 10 N press sinks the peg into the top layer by micrometres (about 30 contact
-    points at 2e4 N/m each: ~6e5 N/m), never into the rigid parts beneath."""
-    from peginhole.sim.geometry import TOP_LAYER
-    assert 0.003 < pressed["top_penetration_mm"] < 0.2 * TOP_LAYER * 1e3  # tens of µm, a fraction of the layer
+    points at 2e4 N/m each: ~6e5 N/m), short of the rigid body beneath."""
+    from peginhole.sim.geometry import TOP_TRAVEL
+    assert 0.003 < pressed["top_penetration_mm"] < TOP_TRAVEL * 1e3  # tens of µm, within its travel
     assert pressed["rigid_penetration_mm"] == 0.0
 
 

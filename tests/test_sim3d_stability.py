@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from peginhole.envs.insert import WORKSPACE_UP, WORKSPACE_XY, InsertEnv
-from peginhole.sim.geometry import TOP_LAYER
+from peginhole.sim.geometry import TOP_TRAVEL
 
 
 def _random_run(physics_steps: int, seed: int = 0) -> dict:
@@ -40,11 +40,11 @@ def _check(worst: dict) -> None:
     assert worst["lateral"] < WORKSPACE_XY + 0.003  # commanded box + arm compliance + tilt
     assert worst["up"] < WORKSPACE_UP + 0.003
     assert worst["depth"] < 10.0 + 0.05  # never through the hole's floor [mm]
-    # the compliant top layer gives way (µm under a flat face at the safe force; a hard push on
-    # a few contact points, e.g. a chamfer's top edge, can take it through its whole 0.3 mm),
-    # and below it the plate is rigid: never deeper than the layer plus the rigid bound [mm]
-    assert worst["top_pen"] < TOP_LAYER * 1e3 + 0.05
-    assert worst["top_sink"] < TOP_LAYER * 1e3 + 0.05
+    # the compliant top gives way (µm under a flat face; a tilted corner or an edge on a few
+    # contact points takes it to its stop), and below it the plate is rigid: never deeper
+    # than its travel plus the rigid bound [mm]
+    assert worst["top_pen"] < TOP_TRAVEL * 1e3 + 0.05
+    assert worst["top_sink"] < TOP_TRAVEL * 1e3 + 0.05
     assert worst["pen"] < 0.05  # no tunnelling into the rigid parts [mm]
     assert worst["force"] < 2000.0  # bounded by the joint torque limits: no explosion [N]
 

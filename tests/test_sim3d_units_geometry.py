@@ -66,15 +66,15 @@ def test_facet_section_surfaces_sit_at_nominal_after_margin(clearance, chamfer):
 
 @pytest.mark.parametrize("chamfer", [1e-3, 0.0])
 def test_rigid_and_top_sections_split_the_facet_at_the_top_layer(chamfer):
-    """The rigid facet ends below the compliant top layer, whose piece holds the top face and the
-    chamfer's top edge; both stay on or behind the nominal surfaces after the margin."""
+    """The rigid facet ends TOP_TRAVEL below the top face; the compliant top's piece holds the top
+    face and the chamfer's top edge; both stay on or behind the nominal surfaces after the margin."""
     g = geo.PegHoleGeometry(chamfer_width=chamfer)
     T = g.hole_depth + geo.FLOOR_THICKNESS
     r_out = g.hole_radius + g.chamfer_width + geo.RIM_WIDTH
-    m, L = geo.HULL_MARGIN, geo.TOP_LAYER
+    m, L, travel = geo.HULL_MARGIN, geo.TOP_LAYER, geo.TOP_TRAVEL
     rigid = geo.rigid_facet_section(g, T, r_out, m)
     top = geo.top_facet_section(g, r_out, m)
-    assert rigid[:, 1].max() == pytest.approx(-L - m)  # its margin surface meets the layer's underside
+    assert rigid[:, 1].max() == pytest.approx(-travel - m)  # its margin surface TOP_TRAVEL below the top
     assert rigid[:, 1].min() == pytest.approx(-T)
     assert top[:, 1].max() == pytest.approx(-m) and top[:, 1].min() == pytest.approx(-L)
     full = geo.facet_section(g, T, r_out, m)

@@ -165,13 +165,15 @@ class ForceLoop:
 
 
 def make_env(*, clearance_mm: float = 1.0, peg_diameter_mm: float = 30.0, ft_noise: bool = True,
-             render: bool = False):
+             render: bool = False, sim_spec=None):
     """The ``Insert-v0`` scene of the search: one peg, the paper's 1 mm clearance, a 40 mm hole.
 
     The episode cap and the unsafe-force termination of the env are not used here (the force
-    loop keeps its own cap); the reset height is :data:`APPROACH_HEIGHT`.
+    loop keeps its own cap); the reset height is :data:`APPROACH_HEIGHT`. ``sim_spec`` (a
+    :class:`~peginhole.sim.arm3d.SimSpec`) replaces the simulator's default settings, e.g. a
+    rigid plate top for comparison.
     """
     from peginhole.envs.insert import InsertEnv
     return InsertEnv(clearance_mm=clearance_mm, peg_diameter_mm=peg_diameter_mm, ft_noise=ft_noise,
                      init_height_mm=APPROACH_HEIGHT / MM, terminate_on_unsafe=False, max_steps=10**9,
-                     render_mode="rgb_array" if render else None)
+                     render_mode="rgb_array" if render else None, sim_spec=sim_spec)

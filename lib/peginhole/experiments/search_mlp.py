@@ -341,31 +341,54 @@ def moments_about_tip(wrench: np.ndarray, lever: float) -> np.ndarray:
     return np.column_stack([w[:, 3] - lever * w[:, 1], w[:, 4] + lever * w[:, 0]])
 
 
-def contact_load_share(offsets: np.ndarray, *, press: PressSettings, env_kwargs: dict) -> list[dict]:
-    """How the plate carries a settled press: for each offset [m] (sensor noise off), the share
-    of the normal force on the most loaded contact point, the touching points (distance <= 0),
-    and where the load sits relative to the tip centre (force-weighted centroid [mm], its
-    distance from the peg axis, and the cosine between it and the offset: +1 = on the far side
-    from the hole, as an evenly loaded crescent would be)."""
+def flat_press_rows(offsets: np.ndarray, *, press: PressSettings, env_kwargs: dict) -> list[dict]:
+    """Why a flat press does (or does not) carry the support's geometry: each offset [m] is
+    pressed twice with the sensor noise off, on a rigid plate top and on the simulator's
+    compliant one. Per press: the cosine between the moment about the tip, (-My, Mx), and the
+    offset (+1: the load sits on the crescent on the far side from the hole); the load centroid
+    about the tip, (-My, Mx) / Fz [mm]; the centroid that the joint servo's stiffness predicts,
+    ``K (commanded - measured TCP pose)`` with ``K = Lambda w^2`` (a rigid contact cannot
+    move the peg, so the sensor reads what the servo spring pushes with); the share of the
+    normal force on the most loaded contact point; the top's penetration [µm]."""
+    from peginhole.sim.arm3d import SimSpec, matrix_to_rotvec
+
+    rows = []
+    for label, spec in (("rigid", SimSpec(top_stiffness=None)), ("compliant", SimSpec())):
+        env = make_env(**{**env_kwargs, "ft_noise": False}, sim_spec=spec)
+        try:
+            loop = ForceLoop(env, press)
+            for off in np.atleast_2d(np.asarray(offsets, float)):
+                info = loop.touch_down(off, seed=0)
+                sim = env.sim
+                w = info["wrench_tcp"]
+                p, R = sim.tcp_pose()
+                push = -sim.cartesian_stiffness() @ np.concatenate(
+                    [sim.pos_cmd - p, matrix_to_rotvec(sim.rot_cmd @ R.T)])  # on the peg, about the TCP
+                cen, cen_k = np.array([-w[4], w[3]]) / w[2], np.array([-push[4], push[3]]) / push[2]
+                fn = np.array([c[2] for c in sim.contacts() if c[3] <= 0.0])
+                rows.append({"offset [mm]": f"({off[0] / MM:+.1f}, {off[1] / MM:+.1f})", "top": label,
+                             "cos(moment, offset)": float(cen @ off / (np.linalg.norm(cen) * np.linalg.norm(off))),
+                             "load centroid [mm]": f"({cen[0] / MM:+.1f}, {cen[1] / MM:+.1f})",
+                             "servo's prediction [mm]": f"({cen_k[0] / MM:+.1f}, {cen_k[1] / MM:+.1f})",
+                             "largest point's share": float(fn.max() / fn.sum()) if fn.sum() > 0 else float("nan"),
+                             "top penetration [µm]": float(sim.max_top_penetration * 1e6)})
+        finally:
+            env.close()
+    return rows
+
+
+def servo_stiffness_summary(env_kwargs: dict) -> dict:
+    """The joint servo's Cartesian stiffness at a flat press beside the hole (the search scene):
+    the z-tilt couplings K_rx,z / K_zz and K_ry,z / K_zz [m], K_zz [N/m] and the tilt
+    stiffnesses K_rx,rx, K_ry,ry [N m/rad]."""
     env = make_env(**{**env_kwargs, "ft_noise": False})
     try:
-        loop = ForceLoop(env, press)
-        rows = []
-        for off in np.atleast_2d(np.asarray(offsets, float)):
-            loop.touch_down(off, seed=0)
-            tip = env.sim.peg_tips()[0]
-            cps = [c for c in env.sim.contacts() if c[3] <= 0.0]
-            fn = np.array([c[2] for c in cps])
-            xy = np.array([c[0][:2] - tip[:2] for c in cps]).reshape(-1, 2)
-            cen = (fn @ xy) / fn.sum() if fn.sum() > 0 else np.full(2, np.nan)
-            rows.append({"offset [mm]": f"({off[0] / MM:+.1f}, {off[1] / MM:+.1f})", "touching points": len(cps),
-                         "largest point's share": float(fn.max() / fn.sum()) if fn.sum() > 0 else float("nan"),
-                         "centroid [mm]": f"({cen[0] / MM:+.1f}, {cen[1] / MM:+.1f})",
-                         "centroid radius [mm]": float(np.hypot(*cen) / MM),
-                         "cos(centroid, offset)": float(cen @ off / (np.linalg.norm(cen) * np.linalg.norm(off)))})
-        return rows
+        ForceLoop(env).touch_down(np.array([5.0, 5.0]) * MM, seed=0)
+        K = env.sim.cartesian_stiffness()
     finally:
         env.close()
+    return {"K_rx,z / K_zz [mm]": float(K[3, 2] / K[2, 2] / MM), "K_ry,z / K_zz [mm]": float(K[4, 2] / K[2, 2] / MM),
+            "K_zz [N/m]": float(K[2, 2]), "K_rx,rx [N m/rad]": float(K[3, 3]), "K_ry,ry [N m/rad]": float(K[4, 4])}
 
 
 QUADRANTS = ("(+,+)", "(-,+)", "(-,-)", "(+,-)")

@@ -385,6 +385,11 @@ class InsertionSim:
             bc.changeDynamics(self.plate, geo.TOP_LINK,
                               contactStiffness=float(units.to_engine_stiffness(spec.top_stiffness)),
                               contactDamping=float(units.to_engine_damping(spec.top_damping)))
+            # only touching points of the top enter the solver: its speculative points (a peg in
+            # the bore lies within Bullet's 2 mm breaking distance of all 48 top pieces) made a
+            # tight-fit insertion 1.5x slower; the soft contact acts on penetration only, and
+            # the rigid body beneath keeps its speculative points (docs/sim3d.md)
+            bc.changeDynamics(self.plate, geo.TOP_LINK, contactProcessingThreshold=0.0)
         # no velocity drag on the tool: it would read as a force on the sensor
         for link in range(-1, bc.getNumJoints(self.robot)):
             bc.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0)

@@ -18,9 +18,11 @@ support radius lies in ``[r cos(pi/N), r]``: for r = 15 mm and N = 128 it is at 
 4.5 µm small. Every box lies wholly in material (behind its own facet plane), so the boxes
 may overlap each other freely without ever entering the free space of the hole.
 
-A hole is blind: a floor at ``depth``. The plate's top ``TOP_LAYER`` (the top face and each
-chamfer's top edge) is a separate link, so the scene can make it compliant while the walls,
-the rest of the chamfers and the floor stay rigid (``docs/sim3d.md``, flat presses). All dimensions here are in metres; the scene loads the
+A hole is blind: a floor at ``depth``. The plate's top face and each chamfer's top edge are a
+separate link, so the scene can make them compliant while the walls, the rest of the chamfers
+and the floor stay rigid (``docs/sim3d.md``, flat presses). The rigid body's surface lies
+``TOP_TRAVEL`` below the top face, so the compliant top can give way by that much at most; the
+top link's shapes reach ``TOP_LAYER`` deep, overlapping the rigid body in material. All dimensions here are in metres; the scene loads the
 URDFs with ``globalScaling = units.LENGTH_SCALE``.
 """
 
@@ -249,15 +251,16 @@ def _clip_z(poly: np.ndarray, z0: float, keep_above: bool) -> np.ndarray:
 
 
 def rigid_facet_section(g: PegHoleGeometry, plate_thickness: float, r_out: float, inset: float) -> np.ndarray:
-    """(r, z) polygon [m] of a rigid facet: wall and chamfer below the top layer, whose underside
-    (nominal z = -TOP_LAYER) is its top face, inset like the others."""
-    return _clip_z(facet_section(g, plate_thickness, r_out, inset), -TOP_LAYER - inset, keep_above=False)
+    """(r, z) polygon [m] of a rigid facet: wall and chamfer up to ``TOP_TRAVEL`` below the top,
+    where its top face lies (nominal z = -TOP_TRAVEL, inset like the others)."""
+    return _clip_z(facet_section(g, plate_thickness, r_out, inset), -TOP_TRAVEL - inset, keep_above=False)
 
 
 def top_facet_section(g: PegHoleGeometry, r_out: float, inset: float) -> np.ndarray:
     """(r, z) polygon [m] of a facet of the compliant top layer: the top face out to ``r_out``,
     the chamfer's top edge and the top ``TOP_LAYER`` of the chamfer (or wall, without one).
-    Its underside at z = -TOP_LAYER lies on the rigid facet and is not inset (it is in material)."""
+    Its underside at z = -TOP_LAYER lies inside the rigid facet and is not inset (it is in
+    material); below ``TOP_TRAVEL`` its chamfer face coincides with the rigid one's."""
     return _clip_z(facet_section(g, TOP_LAYER + 0.001, r_out, inset), -TOP_LAYER, keep_above=True)
 
 
@@ -309,9 +312,11 @@ def _mesh(xyz, rpy, filename: str, visual: bool) -> str:
 RIM_WIDTH = 0.002  # [m] radial width of the facet hulls' top face beyond the chamfer
 COARSE_GAP = 0.0004  # [m] coarse ring's inner face behind the chamfer's outer edge
 N_COARSE = 16  # boxes of the coarse ring behind the facets
-TOP_LAYER = 0.0003  # [m] thickness of the plate's compliant top layer (its own link, "top");
-# walls, chamfers below it and the floor are rigid. 0.3 mm holds the top's penetration at the
-# search's forces many times over and keeps all but the top 0.3 mm of a 1 mm chamfer rigid.
+TOP_TRAVEL = 0.00005  # [m] how far the compliant top can give way: the rigid body's surface lies
+# this far below the top face (a flat 5 N press sinks 10-15 µm; an edge or a tilted peg's corner
+# on a few contact points would sink far more without this stop)
+TOP_LAYER = 0.00025  # [m] depth of the top link's shapes ("top"): more than Bullet's 0.1 mm
+# margin needs, overlapping the rigid body from TOP_TRAVEL down (in material)
 TOP_LINK = 0  # link index of the top layer in the plate's URDF (the base, -1, is rigid)
 
 
@@ -324,8 +329,9 @@ def _hole_parts(g: PegHoleGeometry, cx: float, cy: float, plate_thickness: float
     by the margin, so a peg corner gets a correct contact normal there: separate boxes meeting
     at the edge gave a wrong normal that let an oversized peg slip past the chamfer); behind
     them a coarse box ring fills the plate out to the square cell of the frame; the floor.
-    ``layer="top"``: the same in the top ``TOP_LAYER``: facet hulls with the rim of the top
-    face and the chamfer's top edge, and the coarse ring's top slab.
+    ``layer="top"``: facet hulls with the rim of the top face, the chamfer's top edge and the
+    top ``TOP_LAYER`` of the chamfer, and the coarse ring's top slab. The rigid layer ends
+    ``TOP_TRAVEL`` below the top face.
     """
     out = []
     for i in range(g.n_facets):
@@ -336,7 +342,7 @@ def _hole_parts(g: PegHoleGeometry, cx: float, cy: float, plate_thickness: float
     if layer == "top":
         out += _ring(cx, cy, N_COARSE, r_coarse, reach, 0.0, -TOP_LAYER, visual)
     else:
-        out += _ring(cx, cy, N_COARSE, r_coarse, reach, -TOP_LAYER, -plate_thickness, visual)
+        out += _ring(cx, cy, N_COARSE, r_coarse, reach, -TOP_TRAVEL, -plate_thickness, visual)
         out.append(_box((cx, cy, -g.hole_depth - 0.5 * FLOOR_THICKNESS), (0, 0, 0),
                         (2 * g.hole_radius + 0.004, 2 * g.hole_radius + 0.004, FLOOR_THICKNESS), visual=visual))
     return out
@@ -346,8 +352,8 @@ def plate_urdf(g: PegHoleGeometry, directory: Path, *, visual: bool = True) -> t
     """URDF text of the static plate; plate top at z = 0 of the base frame, holes on the x axis.
 
     Two links: the base ``plate`` (rigid: walls, chamfers below the top layer, floor, the plate
-    body) and ``top`` (link index ``TOP_LINK``, fixed to it: the top ``TOP_LAYER`` of the plate,
-    including each chamfer's top edge), so that the scene can give the top its own contact
+    body, its surface ``TOP_TRAVEL`` below the top face) and ``top`` (link index ``TOP_LINK``,
+    fixed to it: the top face and each chamfer's top edge, ``TOP_LAYER`` deep), so that the scene can give the top its own contact
     compliance. Writes the facet hulls ``facet.obj`` and ``facet_top.obj`` into ``directory``.
     Returns ``(urdf, half_length_x, half_width_y)`` of the plate in metres.
     """
@@ -371,7 +377,7 @@ def plate_urdf(g: PegHoleGeometry, directory: Path, *, visual: bool = True) -> t
     # each split into the rigid body and the top layer
     strip = half_y - half_cell
     edges = [-half_x] + [e for x in sorted(xs) for e in (x - half_cell, x + half_cell)] + [half_x]
-    for layer, (z_top, z_bot) in (("rigid", (-TOP_LAYER, -thickness)), ("top", (0.0, -TOP_LAYER))):
+    for layer, (z_top, z_bot) in (("rigid", (-TOP_TRAVEL, -thickness)), ("top", (0.0, -TOP_LAYER))):
         zc, dz = 0.5 * (z_top + z_bot), z_top - z_bot
         for sgn in (-1, 1):
             layers[layer].append(_box((0, sgn * (half_cell + 0.5 * strip), zc), (0, 0, 0),
