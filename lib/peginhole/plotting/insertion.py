@@ -129,9 +129,12 @@ def phase_means(phases: Sequence[str], means: np.ndarray, *, title: str):
     fig, axes = plt.subplots(1, len(phases), figsize=(4 * len(phases), 3.2), squeeze=False)
     labels = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
     for j, ph in enumerate(phases):
-        m, h = mean_ci(np.abs(means[:, j, :]))
         ax = axes[0, j]
-        ax.bar(range(6), m, yerr=h, capsize=3, color=["C0"] * 3 + ["C1"] * 3)
+        if len(means) == 0:  # no task reached every phase
+            ax.text(0.5, 0.5, "no task with all phases", ha="center", va="center", transform=ax.transAxes)
+        else:
+            m, h = mean_ci(np.abs(means[:, j, :]))
+            ax.bar(range(6), m, yerr=h, capsize=3, color=["C0"] * 3 + ["C1"] * 3)
         ax.set_xticks(range(6), labels)
         ax.set_title(ph)
         ax.set_ylabel("mean |F| [N] / |M| [N m]")
