@@ -159,3 +159,17 @@ def test_readme_block_shows_each_notebook_and_the_whole_collection(tmp_path):
     assert "**2.5 min** wall" in text and "2 notebooks at a time" in text
     assert "old" not in text and text.startswith("intro\n") and text.endswith("tail\n")
     assert "](results/figures/a.png)" in text and "### p1: x" in text
+
+
+def test_runs_at_the_papers_budgets_record_their_wall_time_for_the_targets(tmp_path, monkeypatch):
+    import peginhole.runner as runner
+
+    monkeypatch.setattr(runner, "_execute", lambda *a, **k: {"ok": True, "seconds": 1.0})
+    plan = make_plan(build_dir=str(tmp_path / "a"), only=["01", "04"], jobs=1)
+    assert reproduce(plan, log=False) == 0
+    timings = json.loads((plan.results_dir / "timings.json").read_text())
+    assert set(timings["_runs"]) == {"01+04"} and timings["_runs"]["01+04"]["jobs"] == 1
+    assert "_collection" not in timings  # not every notebook ran
+    cut = make_plan(build_dir=str(tmp_path / "b"), only=["01"], jobs=1, params=[("seeds", "2")])
+    assert reproduce(cut, log=False) == 0  # a cut budget is not a measurement of the targets
+    assert "_runs" not in json.loads((cut.results_dir / "timings.json").read_text())

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from peginhole import ledger, paths, runner
+from peginhole import cluster, ledger, paths, runner
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -20,7 +20,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--fresh", action="store_true", help="ignore (delete) cached stages first")
     r.add_argument("--build-dir", default=None, help="write notebooks, results and cache here")
     r.add_argument("--quiet", action="store_true", help="do not stream the notebooks' output")
-    rep = sub.add_parser("report", help="re-render claims.json and REPORT.md from recorded values")
+    r.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run notebooks and their seeds on this Dask scheduler, e.g. tcp://10.0.0.5:8786 "
+                        "(default: $PEGINHOLE_SCHEDULER; unset: this machine)")
+    rep = sub.add_parser("report", help="re-render claims.json, REPORT.md (and the README's blocks) from recorded values")
     rep.add_argument("--quick", action="store_true", help="the quick run's report in build/quick")
     sub.add_parser("list", help="list the notebooks and their parameters")
     return p
@@ -32,18 +35,20 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "reproduce":
             plan = runner.make_plan(quick=args.quick, only=args.only, jobs=args.jobs,
                                     params=[tuple(x) for x in args.parameter],
-                                    build_dir=args.build_dir)
+                                    build_dir=args.build_dir, scheduler=args.scheduler)
             return runner.reproduce(plan, fresh=args.fresh, log=not args.quiet)
         if args.command == "report":
             out = paths.results_dir(args.quick)
             for path in ledger.write_report(out):
                 print(path)
+            if not args.quick:  # the README's report and targets blocks follow the full results
+                runner.update_readme(paths.REPO_ROOT / "README.md", out)
             return 0
         for key, path in runner.discover().items():
             params = runner.notebook_parameters(path)
             print(f"{key}  {path.name}: " + ", ".join(f"{k}={v}" for k, v in params.items()))
         return 0
-    except (runner.RunnerError, ledger.LedgerError) as exc:
+    except (runner.RunnerError, ledger.LedgerError, cluster.SchedulerError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

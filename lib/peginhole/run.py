@@ -8,6 +8,10 @@ A notebook's set-up cell does::
 and then uses ``run.cached(fn)`` for expensive stages, ``run.map_seeds(fn, seeds)`` for
 independent seeds, ``run.savefig(fig, name)`` for figures and ``run.record(claim_id, values)``
 for the ledger.
+
+Independent seeds run in ``cfg.n_jobs`` local processes, or, when the environment variable
+``PEGINHOLE_SCHEDULER`` holds a Dask scheduler address, as tasks on that cluster
+(:mod:`peginhole.cluster`); the results are the same either way.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from typing import Any
 import joblib
 from tqdm import tqdm
 
-from peginhole import paths
+from peginhole import cluster, paths
 from peginhole.config import NotebookConfig
 from peginhole.ledger import Ledger
 
@@ -52,6 +56,10 @@ class Run:
                     shutil.rmtree(old, ignore_errors=True)
         self.memory = joblib.Memory(self.cache_dir, verbose=0)
         self.ledger = Ledger(notebook, self.results_dir, params=_jsonable(cfg.result_dict()))
+        self.scheduler = cluster.scheduler_from_env()
+        """the Dask scheduler address seeds go to (``PEGINHOLE_SCHEDULER``), None for local"""
+        if self.scheduler is not None:  # a bad address stops the run here, in one line
+            cluster.connect(self.scheduler, source=cluster.SCHEDULER_ENV)
         # a fresh run of a notebook replaces its previous measurements
         self.ledger.save()
 
@@ -66,7 +74,9 @@ class Run:
 
     def map_seeds(self, fn: Callable, seeds: Sequence[int], *, desc: str = "seeds",
                   **kwargs: Any) -> list[Any]:
-        """``[fn(seed=s, **kwargs) for s in seeds]``, in parallel over ``cfg.n_jobs`` processes.
+        """``[fn(seed=s, **kwargs) for s in seeds]``, in parallel over ``cfg.n_jobs`` processes,
+        or as tasks on the Dask cluster named by ``PEGINHOLE_SCHEDULER`` (``kwargs`` are sent
+        to it once).
 
         Results keep the order of ``seeds``; a tqdm bar counts finished seeds.
         """
@@ -74,7 +84,10 @@ class Run:
         n_jobs = min(self.cfg.n_jobs, max(1, len(seeds)))
         bar = tqdm(total=len(seeds), desc=desc, mininterval=1.0)
         out = []
-        if n_jobs == 1:
+        if self.scheduler is not None:
+            out = cluster.map_calls(self.scheduler, fn, [{"seed": s} for s in seeds], shared=kwargs,
+                                    on_done=bar.update, source=cluster.SCHEDULER_ENV)
+        elif n_jobs == 1:
             for s in seeds:
                 out.append(fn(seed=s, **kwargs))
                 bar.update()

@@ -1,6 +1,7 @@
 """Batch regeneration of the notebooks with papermill.
 
-``python -m peginhole reproduce [--quick] [--only NN ...] [--jobs N] [-p name value ...] [--fresh]``
+``python -m peginhole reproduce [--quick] [--only NN ...] [--jobs N] [-p name value ...] [--fresh]
+[--scheduler ADDRESS]``
 
 - Full runs (the default) execute each notebook at the papers' budgets into ``build/full/`` and,
   on success, copy the executed notebook over ``notebooks/NN_*.ipynb`` (outputs committed so
@@ -15,6 +16,9 @@
 - ``-p name value`` overrides a parameter (the value is parsed as YAML: ``3``, ``0.5``,
   ``true``, ``[1, 2]``) in every selected notebook that has it; an unknown name is an error.
 - ``--fresh`` deletes the selected notebooks' caches first, so every stage is recomputed.
+- ``--scheduler ADDRESS`` (or the environment variable ``PEGINHOLE_SCHEDULER``) sends the
+  notebooks, and inside them their independent seeds, to a running Dask cluster
+  (:mod:`peginhole.cluster`) instead of local processes; the results are the same.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import logging
 import os
 import re
 import shutil
+import socket
 import sys
 import time
 from dataclasses import dataclass
@@ -32,16 +37,36 @@ from typing import Any
 
 import yaml
 
-from peginhole import ledger, paths
+from peginhole import cluster, ledger, paths
 from peginhole.config import RUN_SETTINGS
 
 README_START = "<!-- report:start -->"
 README_END = "<!-- report:end -->"
+TARGETS_START = "<!-- targets:start -->"
+TARGETS_END = "<!-- targets:end -->"
 RESERVED = {"quick", *RUN_SETTINGS}
 
 
 class RunnerError(RuntimeError):
     """A bad command line (one-line message)."""
+
+
+@dataclass(frozen=True)
+class Target:
+    """A wall-time target of full runs on the project's 2-core machine."""
+
+    what: str
+    """what is timed, as the README states it"""
+    notebooks: tuple[str, ...]
+    """notebook numbers; empty: the whole collection"""
+    minutes: float
+    """[min] the limit on the wall time"""
+
+
+TARGETS = (
+    Target("the whole collection at the papers' budgets, notebook 03 included", (), 60.0),
+    Target("notebooks 01, 02 and 04 at the papers' budgets", ("01", "02", "04"), 30.0),
+)
 
 
 def discover() -> dict[str, Path]:
@@ -81,11 +106,18 @@ class Plan:
     cache_dir: Path | None
     in_place: bool = False
     """copy executed notebooks over the committed ones (full runs into the repo)"""
+    scheduler: str | None = None
+    """address of the Dask scheduler the notebooks and their seeds go to; None: this machine"""
 
 
 def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int | None = None,
-              params: list[tuple[str, str]] | None = None, build_dir: str | None = None) -> Plan:
-    """Check the command line against the notebooks and work out what to run."""
+              params: list[tuple[str, str]] | None = None, build_dir: str | None = None,
+              scheduler: str | None = None) -> Plan:
+    """Check the command line against the notebooks and work out what to run.
+
+    ``scheduler`` (``--scheduler``; default: ``PEGINHOLE_SCHEDULER``) is checked here by
+    connecting to it, so a bad address fails before anything runs.
+    """
     available = discover()
     if not available:
         raise RunnerError(f"no notebooks found under {paths.NOTEBOOKS_DIR}")
@@ -132,26 +164,52 @@ def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int |
         results_dir = paths.results_dir(False)
         executed_dir, cache_dir = paths.BUILD_DIR / "full" / "notebooks", paths.cache_dir(False)
     in_place = not quick and not build_dir
-    return Plan(selected, per_nb, quick, running, results_dir, executed_dir, cache_dir, in_place)
+    if scheduler is not None and scheduler.strip():
+        scheduler, source = scheduler.strip(), "--scheduler"
+    else:
+        scheduler, source = cluster.scheduler_from_env(), cluster.SCHEDULER_ENV
+    if scheduler is not None:
+        try:
+            cluster.connect(scheduler, source=source)
+        except cluster.SchedulerError as exc:
+            raise RunnerError(str(exc)) from None
+    return Plan(selected, per_nb, quick, running, results_dir, executed_dir, cache_dir, in_place,
+                scheduler)
 
 
-def _execute(key: str, src: Path, dst: Path, parameters: dict[str, Any], log: bool) -> dict[str, Any]:
-    """Run one notebook with papermill (in a worker process); returns its outcome."""
+def _execute(key: str, src: Path, dst: Path, parameters: dict[str, Any], log: bool,
+             scheduler: str | None = None) -> dict[str, Any]:
+    """Run one notebook with papermill (in a worker process or on a Dask worker); returns its
+    outcome. With ``scheduler`` the notebook's kernel sends its seeds to that cluster."""
     import papermill
     from papermill.exceptions import PapermillExecutionError
 
+    if not src.exists():
+        return {"ok": False, "seconds": 0.0,
+                "error": f"setup: {src} is not visible on host {socket.gethostname()} (Dask workers "
+                         "need the repository on a shared filesystem at the same path)"}
     if log:
         logging.basicConfig(level=logging.INFO, format=f"[{key}] %(message)s", stream=sys.stderr)
     dst.parent.mkdir(parents=True, exist_ok=True)
+    before = os.environ.get(cluster.SCHEDULER_ENV)
+    if scheduler is not None:
+        os.environ[cluster.SCHEDULER_ENV] = scheduler  # inherited by the kernel
     t0 = time.perf_counter()
     try:
-        papermill.execute_notebook(str(src), str(dst), parameters=parameters,
-                                   kernel_name="python3", cwd=str(paths.NOTEBOOKS_DIR),
-                                   progress_bar=False, log_output=log)
+        with cluster.worker_slot_released():  # its seeds may need this worker's thread
+            papermill.execute_notebook(str(src), str(dst), parameters=parameters,
+                                       kernel_name="python3", cwd=str(paths.NOTEBOOKS_DIR),
+                                       progress_bar=False, log_output=log)
     except PapermillExecutionError as exc:
         evalue = str(exc.evalue).strip().splitlines()
         return {"ok": False, "seconds": time.perf_counter() - t0,
                 "error": f"cell [{exc.exec_count}]: {exc.ename}: {evalue[0] if evalue else ''}"}
+    finally:
+        if scheduler is not None:
+            if before is None:
+                os.environ.pop(cluster.SCHEDULER_ENV, None)
+            else:
+                os.environ[cluster.SCHEDULER_ENV] = before
     return {"ok": True, "seconds": time.perf_counter() - t0}
 
 
@@ -173,11 +231,16 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
     # longest first (by the last recorded run), so parallel notebooks finish close together
     last = _read_timings(plan.results_dir)
     tasks.sort(key=lambda t: -last.get(t[1].stem, 0.0))
+    where = f"on the Dask cluster at {plan.scheduler}" if plan.scheduler else f"{plan.jobs} at a time"
     print(f"peginhole: running {len(tasks)} notebook(s) "
-          f"({'quick' if plan.quick else 'full'} budgets, {plan.jobs} at a time) "
+          f"({'quick' if plan.quick else 'full'} budgets, {where}) "
           f"-> {plan.results_dir}", flush=True)
     t_start = time.perf_counter()
-    if plan.jobs == 1:
+    if plan.scheduler:
+        calls = [{"key": k, "src": s, "dst": d, "parameters": p} for k, s, d, p in tasks]
+        outcomes = cluster.map_calls(plan.scheduler, _execute, calls,
+                                     shared={"log": log, "scheduler": plan.scheduler})
+    elif plan.jobs == 1:
         outcomes = [_execute(*t, log) for t in tasks]
     else:
         outcomes = joblib.Parallel(n_jobs=plan.jobs, backend="loky")(
@@ -197,10 +260,23 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
     claims_json, report = ledger.write_report(
         plan.results_dir, title="Replication report" + (" (quick budgets)" if plan.quick else ""))
     wall = time.perf_counter() - t_start
-    print(f"peginhole: {len(tasks)} notebook(s) in {wall:.0f} s wall ({plan.jobs} at a time)", flush=True)
-    if not failed and set(plan.notebooks) == set(discover()):
-        timings["_collection"] = {"seconds": round(wall, 1), "jobs": plan.jobs}  # the whole collection
-    _write_timings(plan.results_dir, timings)
+    print(f"peginhole: {len(tasks)} notebook(s) in {wall:.0f} s wall ({where})", flush=True)
+    if plan.scheduler:
+        workers, threads = cluster.n_workers(cluster.connect(plan.scheduler))
+        machine = f"Dask cluster, {workers} workers, {threads} threads"
+    else:
+        machine = f"{os.cpu_count()} cores"
+    # the papers' budgets: no reduced budget and no parameter overridden with -p
+    at_budget = not plan.quick and all(set(p) <= RESERVED for p in plan.parameters.values())
+    if not failed and at_budget:
+        # the wall time of this set of notebooks run together (the README's targets use it)
+        run_key = "+".join(sorted(plan.notebooks))
+        timings.setdefault("_runs", {})[run_key] = {
+            "seconds": round(wall, 1), "jobs": None if plan.scheduler else plan.jobs, "machine": machine,
+            "date": time.strftime("%Y-%m-%d")}
+        if set(plan.notebooks) == set(discover()):
+            timings["_collection"] = {"seconds": round(wall, 1), "jobs": plan.jobs}  # the whole collection
+    _write_timings(plan.results_dir, timings, machine)
     print(f"peginhole: wrote {claims_json} and {report}", flush=True)
     if plan.in_place and not failed:
         update_readme(paths.REPO_ROOT / "README.md", plan.results_dir)
@@ -212,24 +288,95 @@ def _read_timings(results_dir: Path) -> dict[str, Any]:
     return json.loads(path.read_text()) if path.exists() else {}
 
 
-def _write_timings(results_dir: Path, timings: dict[str, Any]) -> None:
-    """Wall-clock seconds per notebook of the latest run (merged with earlier runs), and of the
-    latest run of the whole collection (``_collection``)."""
+def _write_timings(results_dir: Path, timings: dict[str, Any], machine: str | None = None) -> None:
+    """Wall-clock seconds per notebook of the latest run (merged with earlier runs), of the
+    latest run of each set of notebooks run together (``_runs``, keyed ``"01+02+04"``), and of
+    the latest run of the whole collection (``_collection``)."""
     path = results_dir / "timings.json"
     old = _read_timings(results_dir)
+    runs = {**old.get("_runs", {}), **timings.pop("_runs", {})}
     old.update(timings)
-    old["_machine"] = f"{os.cpu_count()} cores"
+    if runs:
+        old["_runs"] = runs
+    old["_machine"] = machine or f"{os.cpu_count()} cores"
     path.write_text(json.dumps(old, indent=1, sort_keys=True) + "\n")
 
 
+def _measured_run(timings: dict[str, Any], needed: set[str], every: set[str]) -> tuple[str, dict] | None:
+    """The recorded run (``_runs``, or ``_collection`` for every notebook) that contains the
+    notebooks ``needed`` with the fewest others; ``(key, entry)``."""
+    runs = dict(timings.get("_runs", {}))
+    if "_collection" in timings and "+".join(sorted(every)) not in runs:
+        runs["+".join(sorted(every))] = timings["_collection"]
+    fits = [(len(k.split("+")), k) for k in runs if needed <= set(k.split("+"))]
+    if not fits:
+        return None
+    key = min(fits)[1]
+    return key, runs[key]
+
+
+def targets_markdown(timings: dict[str, Any], claims: dict[str, Any] | None = None,
+                     notebooks: dict[str, Path] | None = None) -> str:
+    """The README's targets table: each :data:`TARGETS` entry beside the wall time of the
+    latest recorded full run that contains its notebooks (from ``results/timings.json``), and
+    the notebooks of that run that recorded no measurement (``results/claims.json``)."""
+    notebooks = notebooks or discover()
+    every = set(notebooks)
+    measured = {k: 0 for k in every}
+    total = {k: 0 for k in every}
+    for entry in (claims or {}).get("claims", {}).values():
+        nb = str(entry.get("notebook", ""))
+        if nb in total:
+            total[nb] += 1
+            measured[nb] += entry.get("n", 0) > 0
+    lines = ["Targets of a full run (`python -m peginhole reproduce`, the papers' budgets) on the project's "
+             "2-core machine, beside the latest measured wall time, generated from `results/timings.json`:", "",
+             "| target | limit | measured wall time | within the limit |", "|---|---|---|---|"]
+    notes = []
+    for t in TARGETS:
+        needed = set(t.notebooks) or every
+        found = _measured_run(timings, needed, every)
+        if found is None:
+            lines.append(f"| {t.what} | ≤ {t.minutes:g} min | not measured yet | – |")
+            continue
+        key, entry = found
+        minutes = entry["seconds"] / 60
+        machine = entry.get("machine", timings.get("_machine", "?"))
+        how = machine if entry.get("jobs") is None else f"{entry['jobs']} notebooks at a time, {machine}"
+        if entry.get("date"):
+            how = f"{entry['date']}, {how}"
+        extra = sorted(set(key.split("+")) - needed)
+        if extra:
+            how += "; run together with " + ", ".join(
+                f"{notebooks[k].stem} ({timings.get(notebooks[k].stem, 0) / 60:.1f} min)" for k in extra if k in notebooks)
+        empty = [k for k in sorted(needed) if claims is not None and total.get(k) and not measured[k]]
+        verdict = "yes" if minutes <= t.minutes else "no"
+        if empty:
+            verdict = "not yet measured (" + ", ".join(notebooks[k].stem for k in empty) + " recorded no claims)"
+        lines.append(f"| {t.what} | ≤ {t.minutes:g} min | {minutes:.1f} min ({how}) | {verdict} |")
+        for k in empty:
+            notes.append(f"{notebooks[k].stem} recorded none of its {total[k]} claims in the latest run: "
+                         "its paper's budget is not yet part of the measured time.")
+    for note in dict.fromkeys(notes):
+        lines += ["", note]
+    return "\n".join(lines) + "\n"
+
+
 def update_readme(readme: Path, results_dir: Path) -> None:
-    """Replace the README's report block with the current timings and REPORT tables."""
+    """Replace the README's report block with the current timings and REPORT tables, and its
+    targets block (if present) with :func:`targets_markdown`."""
     if not readme.exists():
         return
     text = readme.read_text(encoding="utf-8")
     if README_START not in text or README_END not in text:
         return
     timings = _read_timings(results_dir)
+    if TARGETS_START in text and TARGETS_END in text:
+        claims_path = results_dir / "claims.json"
+        claims = json.loads(claims_path.read_text()) if claims_path.exists() else None
+        head, rest = text.split(TARGETS_START, 1)
+        text = head + TARGETS_START + "\n" + targets_markdown(timings, claims) + TARGETS_END + \
+            rest.split(TARGETS_END, 1)[1]
     lines = ["", "Wall-clock time of the latest full run on this machine "
              f"({timings.get('_machine', '?')}), from `results/timings.json`:", "",
              "| notebook | full run |", "|---|---|"]

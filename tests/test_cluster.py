@@ -1,0 +1,117 @@
+"""The Dask backend: addresses checked at the boundary in one line, the environment variable
+picked up by the runner and by Run, seeds mapped on a cluster in order, and a quick notebook run
+on a two-worker LocalCluster giving byte-identical claims to the local backend."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+from peginhole import cluster  # noqa: E402
+from peginhole.config import NotebookConfig  # noqa: E402
+from peginhole.run import Run  # noqa: E402
+from peginhole.runner import RunnerError, make_plan, targets_markdown  # noqa: E402
+
+REFUSED = "tcp://127.0.0.1:1"  # nothing listens on port 1
+
+
+@pytest.fixture(scope="module")
+def threads_cluster():
+    """A one-process cluster (threads): cheap, for the API checks."""
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                  dashboard_address=None) as lc:
+        yield lc.scheduler_address
+
+
+def _cli(*args, env=None):
+    return subprocess.run([sys.executable, "-m", "peginhole", "reproduce", "--only", "03", "--quick", *args],
+                          capture_output=True, text=True, env=env, timeout=120)
+
+
+@pytest.mark.parametrize("address, reason", [
+    (REFUSED, "cannot reach a Dask scheduler"),
+    ("nonsense", "not a scheduler address"),
+    ("http://127.0.0.1:8786", "unknown address scheme 'http'"),
+])
+def test_a_bad_scheduler_address_is_one_line_naming_it(address, reason):
+    out = _cli("--scheduler", address)
+    assert out.returncode == 2
+    err = out.stderr.strip().splitlines()
+    assert len(err) == 1, out.stderr
+    assert err[0].startswith(f"error: --scheduler {address!r}: {reason}"), err[0]
+
+
+def test_the_environment_variable_is_the_default_and_named_in_errors(monkeypatch, threads_cluster):
+    env = {**os.environ, cluster.SCHEDULER_ENV: REFUSED}
+    out = _cli(env=env)
+    assert out.returncode == 2
+    assert out.stderr.strip() == (f"error: {cluster.SCHEDULER_ENV} {REFUSED!r}: cannot reach a Dask "
+                                  "scheduler (Connection refused)")
+    monkeypatch.setenv(cluster.SCHEDULER_ENV, threads_cluster)
+    assert make_plan(only=["03"], quick=True).scheduler == threads_cluster
+    with pytest.raises(RunnerError, match=r"^--scheduler 'tcp://127.0.0.1:1': cannot reach"):
+        make_plan(only=["03"], quick=True, scheduler=REFUSED)  # an explicit --scheduler wins
+    monkeypatch.setenv(cluster.SCHEDULER_ENV, "")
+    assert make_plan(only=["03"], quick=True).scheduler is None  # empty: this machine
+
+
+def _where(seed, offset):
+    return seed * seed + offset[0], distributed.get_worker().address
+
+
+def test_run_sends_seeds_to_the_cluster_in_order(monkeypatch, tmp_path, threads_cluster):
+    cfg = NotebookConfig.create(out_dir=str(tmp_path), cache_dir=str(tmp_path / "c"))
+    monkeypatch.setenv(cluster.SCHEDULER_ENV, threads_cluster)
+    run = Run("01_search_mlp", cfg)
+    assert run.scheduler == threads_cluster
+    out = run.map_seeds(_where, [3, 1, 2], offset=[1])  # a list: shared, sent once
+    assert [v for v, _ in out] == [10, 2, 5]
+    assert all(addr.startswith("inproc://") or addr.startswith("tcp://") for _, addr in out)
+    monkeypatch.setenv(cluster.SCHEDULER_ENV, REFUSED)
+    with pytest.raises(cluster.SchedulerError, match=r"^PEGINHOLE_SCHEDULER 'tcp://127.0.0.1:1': cannot reach"):
+        Run("01_search_mlp", cfg)
+
+
+def test_a_failing_seed_raises_its_own_error(threads_cluster):
+    with pytest.raises(ZeroDivisionError):
+        cluster.map_calls(threads_cluster, lambda seed: 1 / seed, [{"seed": 1}, {"seed": 0}])
+
+
+def test_targets_table_uses_the_smallest_recorded_run_and_names_empty_notebooks(tmp_path):
+    from peginhole.runner import discover
+
+    nbs = discover()
+    timings = {"01_search_mlp": 600.0, "03_gvf_fldvtsp": 2.0, "_machine": "2 cores",
+               "_collection": {"seconds": 1860.0, "jobs": 2},
+               "_runs": {"01+02+04": {"seconds": 1500.0, "jobs": 2, "machine": "2 cores"}}}
+    claims = {"claims": {"a": {"notebook": "03", "n": 0}, "b": {"notebook": "01", "n": 5}}}
+    text = targets_markdown(timings, claims, nbs)
+    rows = [line for line in text.splitlines() if line.startswith("| ") and "min" in line]
+    assert "31.0 min" in rows[0] and "not yet measured (03_gvf_fldvtsp recorded no claims)" in rows[0]
+    assert "25.0 min (2 notebooks at a time, 2 cores) | yes |" in rows[1]
+    del timings["_runs"]
+    rows = [line for line in targets_markdown(timings, claims, nbs).splitlines() if line.startswith("| ")]
+    assert "run together with 03_gvf_fldvtsp (0.0 min)) | no |" in rows[-1]
+
+
+@pytest.mark.notebooks
+@pytest.mark.xdist_group("notebooks")
+def test_a_quick_notebook_on_a_two_worker_cluster_gives_byte_identical_claims(tmp_path):
+    def reproduce(build, *extra):
+        out = subprocess.run([sys.executable, "-m", "peginhole", "reproduce", "--quick", "--only", "04", "--quiet",
+                              "--build-dir", str(build), *extra], capture_output=True, text=True, timeout=900)
+        assert out.returncode == 0, out.stdout + out.stderr
+        return out
+
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=50) as lc:
+        out = reproduce(tmp_path / "dask", "--scheduler", lc.scheduler_address)
+        ran = set(lc.scheduler.task_prefixes)
+    assert "on the Dask cluster at" in out.stdout
+    assert {"execute", "train_and_evaluate_seed"} <= ran, ran  # the notebook (_execute) and its seeds ran there
+    reproduce(tmp_path / "local", "--jobs", "2")
+    dask_claims = (tmp_path / "dask" / "results" / "claims.json").read_bytes()
+    assert dask_claims == (tmp_path / "local" / "results" / "claims.json").read_bytes()
