@@ -267,7 +267,7 @@ def bench_workers(seeds: int = 6, physics_dt: float | None = None) -> dict:
     out = {"seeds": seeds}
     results = {}
     for n in (1, 2):
-        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                           silence_logs=logging.CRITICAL) as lc:
             cluster.map_calls(lc.scheduler_address, seed_workload, [{"seed": 0}],
                               shared={"physics_dt": physics_dt})  # warm up: imports on the workers

@@ -22,7 +22,7 @@ REFUSED = "tcp://127.0.0.1:1"  # nothing listens on port 1
 def threads_cluster():
     """A one-process cluster (threads): cheap, for the API checks."""
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=None) as lc:
+                                  dashboard_address=":0") as lc:
         yield lc.scheduler_address
 
 
@@ -107,7 +107,7 @@ def test_a_quick_notebook_on_a_two_worker_cluster_gives_byte_identical_claims(tm
         return out
 
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None, silence_logs=50) as lc:
+                                  dashboard_address=":0", silence_logs=50) as lc:
         out = reproduce(tmp_path / "dask", "--scheduler", lc.scheduler_address)
         ran = set(lc.scheduler.task_prefixes)
     assert "on the Dask cluster at" in out.stdout
