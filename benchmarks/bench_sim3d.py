@@ -29,11 +29,12 @@ import platform
 import time
 from pathlib import Path
 
+import audit  # benchmarks/audit.py, beside this script
 import numpy as np
 
 from peginhole.control.impedance import AdmittanceController
 from peginhole.envs.insert import InsertEnv
-from peginhole.sim import arm3d, audit
+from peginhole.sim import arm3d
 
 REPO = Path(__file__).resolve().parents[1]
 JSON_PATH = REPO / "benchmarks" / "bench_sim3d.json"
@@ -260,9 +261,12 @@ def seed_workload(seed: int, physics_dt: float | None = None) -> float:
 def bench_workers(seeds: int = 6, physics_dt: float | None = None) -> dict:
     """Wall time of ``seeds`` independent seeds on a LocalCluster of 1 and of 2 worker
     processes (1 thread each), through the backend the notebooks use."""
+    import cloudpickle
     from distributed import LocalCluster
 
     from peginhole import cluster
+
+    cloudpickle.register_pickle_by_value(audit)  # benchmarks/ is not on the workers' path
 
     out = {"seeds": seeds}
     results = {}

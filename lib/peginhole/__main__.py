@@ -19,11 +19,15 @@ def _parser() -> argparse.ArgumentParser:
                    default=[], help="override a notebook parameter (repeatable)")
     r.add_argument("--fresh", action="store_true", help="ignore (delete) cached stages first")
     r.add_argument("--build-dir", default=None, help="write notebooks, results and cache here")
+    r.add_argument("--in-place", action="store_true",
+                   help="with -p: rewrite the committed notebooks and results/ anyway "
+                        "(default: such runs go to build/custom)")
     r.add_argument("--quiet", action="store_true", help="do not stream the notebooks' output")
     r.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run notebooks and their seeds on this Dask scheduler, e.g. tcp://10.0.0.5:8786 "
                         "(default: $PEGINHOLE_SCHEDULER; unset: this machine)")
-    rep = sub.add_parser("report", help="re-render claims.json, REPORT.md (and the README's blocks) from recorded values")
+    rep = sub.add_parser("report", help="re-render claims.json, REPORT.md (and the README's blocks) "
+                                        "from recorded values")
     rep.add_argument("--quick", action="store_true", help="the quick run's report in build/quick")
     sub.add_parser("list", help="list the notebooks and their parameters")
     return p
@@ -35,13 +39,14 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "reproduce":
             plan = runner.make_plan(quick=args.quick, only=args.only, jobs=args.jobs,
                                     params=[tuple(x) for x in args.parameter],
-                                    build_dir=args.build_dir, scheduler=args.scheduler)
+                                    build_dir=args.build_dir, in_place=args.in_place,
+                                    scheduler=args.scheduler)
             return runner.reproduce(plan, fresh=args.fresh, log=not args.quiet)
         if args.command == "report":
             out = paths.results_dir(args.quick)
             for path in ledger.write_report(out):
-                print(path)
-            if not args.quick:  # the README's report and targets blocks follow the full results
+                print(paths.relative(path))
+            if not args.quick:  # the committed results: refresh the README's report and targets blocks
                 runner.update_readme(paths.REPO_ROOT / "README.md", out)
             return 0
         for key, path in runner.discover().items():

@@ -18,16 +18,22 @@ from __future__ import annotations
 
 import json
 import shutil
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import joblib
-from tqdm import tqdm
 
 from peginhole import cluster, paths
 from peginhole.config import NotebookConfig
 from peginhole.ledger import Ledger
+from peginhole.progress import Progress
+
+# loky replaces a worker that exits after its memory grew past loky's leak threshold (a simulator's
+# caches count) and warns; the work goes on in the replacement (a lost job would raise instead)
+warnings.filterwarnings("ignore", message="A worker stopped while some jobs were given to the executor",
+                        category=UserWarning)
 
 
 class Run:
@@ -78,11 +84,11 @@ class Run:
         or as tasks on the Dask cluster named by ``PEGINHOLE_SCHEDULER`` (``kwargs`` are sent
         to it once).
 
-        Results keep the order of ``seeds``; a tqdm bar counts finished seeds.
+        Results keep the order of ``seeds``; a progress line counts finished seeds.
         """
         seeds = list(seeds)
         n_jobs = min(self.cfg.n_jobs, max(1, len(seeds)))
-        bar = tqdm(total=len(seeds), desc=desc, mininterval=1.0)
+        bar = Progress(len(seeds), desc)
         out = []
         if self.scheduler is not None:
             out = cluster.map_calls(self.scheduler, fn, [{"seed": s} for s in seeds], shared=kwargs,
@@ -112,16 +118,25 @@ class Run:
         self.data_dir.mkdir(parents=True, exist_ok=True)
         return self.data_dir / name
 
-    def record(self, claim_id: str, values, *, figure: str | None = None, note: str = ""):
-        """Record per-seed ``values`` for ``claim_id`` in the ledger (see :class:`Ledger`)."""
-        if figure and not figure.endswith((".png", ".gif")):
-            figure = f"{figure}.png"
-        return self.ledger.record(claim_id, values, figure=figure, note=note)
+    def record(self, claim_id: str, values, *, figure: str | None = None, note: str = "",
+               conditions=None, groups=None):
+        """Record per-seed ``values`` for ``claim_id`` in the ledger (see :meth:`Ledger.record`;
+        a trend claim takes one row per seed over ``conditions``)."""
+        return self.ledger.record(claim_id, values, figure=_png(figure), note=note,
+                                  conditions=conditions, groups=groups)
+
+    def record_paired(self, claim_id: str, a, b, *, figure: str | None = None, note: str = ""):
+        """Record a paired claim: arm A's and arm B's value per seed (see :meth:`Ledger.record_paired`)."""
+        return self.ledger.record_paired(claim_id, a, b, figure=_png(figure), note=note)
 
     def ledger_table(self):
         """This notebook's claims, paper beside ours, as Markdown for display."""
         from IPython.display import Markdown
         return Markdown(self.ledger.table())
+
+
+def _png(figure: str | None) -> str | None:
+    return f"{figure}.png" if figure and not figure.endswith((".png", ".gif")) else figure
 
 
 def _jsonable(d: dict[str, Any]) -> dict[str, Any]:

@@ -108,13 +108,18 @@ class Plan:
     """copy executed notebooks over the committed ones (full runs into the repo)"""
     scheduler: str | None = None
     """address of the Dask scheduler the notebooks and their seeds go to; None: this machine"""
+    at_budget: bool = False
+    """full budgets at the committed parameters: the run's wall time counts for the targets"""
 
 
 def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int | None = None,
               params: list[tuple[str, str]] | None = None, build_dir: str | None = None,
-              scheduler: str | None = None) -> Plan:
+              in_place: bool = False, scheduler: str | None = None) -> Plan:
     """Check the command line against the notebooks and work out what to run.
 
+    The committed notebooks and ``results/`` are the reference: a full run rewrites them only at
+    the committed parameters. A run with a ``-p`` value that differs from a notebook's committed
+    one goes to :data:`paths.CUSTOM_DIR` (or ``build_dir``) unless ``in_place`` is set.
     ``scheduler`` (``--scheduler``; default: ``PEGINHOLE_SCHEDULER``) is checked here by
     connecting to it, so a bad address fails before anything runs.
     """
@@ -150,6 +155,12 @@ def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int |
                 f"-p {name}: unknown parameter for notebook(s) {', '.join(selected)} "
                 f"(known: {', '.join(sorted(known_names - RESERVED))})")
     running = min(jobs, len(selected))
+    custom = any(v != parse_value(str(notebook_parameters(selected[key]).get(n)))
+                 for key in selected for n, v in per_nb[key].items() if n != "quick")
+    if in_place and (quick or build_dir):
+        raise RunnerError("--in-place: only for full runs into the repository (not with --quick or --build-dir)")
+    if custom and not (quick or build_dir or in_place):
+        build_dir = str(paths.CUSTOM_DIR)
     for chosen in per_nb.values():
         chosen["n_jobs"] = jobs
     if build_dir:
@@ -174,7 +185,7 @@ def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int |
         except cluster.SchedulerError as exc:
             raise RunnerError(str(exc)) from None
     return Plan(selected, per_nb, quick, running, results_dir, executed_dir, cache_dir, in_place,
-                scheduler)
+                scheduler, at_budget=not quick and not custom)
 
 
 def _execute(key: str, src: Path, dst: Path, parameters: dict[str, Any], log: bool,
@@ -234,7 +245,11 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
     where = f"on the Dask cluster at {plan.scheduler}" if plan.scheduler else f"{plan.jobs} at a time"
     print(f"peginhole: running {len(tasks)} notebook(s) "
           f"({'quick' if plan.quick else 'full'} budgets, {where}) "
-          f"-> {plan.results_dir}", flush=True)
+          f"-> {paths.relative(plan.results_dir)}", flush=True)
+    if paths.CUSTOM_DIR in plan.results_dir.parents:
+        print("peginhole: parameters differ from the committed ones, so the reference notebooks and "
+              f"results/ stay as they are; output in {paths.relative(paths.CUSTOM_DIR)} "
+              "(--in-place rewrites the reference)", flush=True)
     t_start = time.perf_counter()
     if plan.scheduler:
         calls = [{"key": k, "src": s, "dst": d, "parameters": p} for k, s, d, p in tasks]
@@ -266,9 +281,7 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
         machine = f"Dask cluster, {workers} workers, {threads} threads"
     else:
         machine = f"{os.cpu_count()} cores"
-    # the papers' budgets: no reduced budget and no parameter overridden with -p
-    at_budget = not plan.quick and all(set(p) <= RESERVED for p in plan.parameters.values())
-    if not failed and at_budget:
+    if not failed and plan.at_budget:
         # the wall time of this set of notebooks run together (the README's targets use it)
         run_key = "+".join(sorted(plan.notebooks))
         timings.setdefault("_runs", {})[run_key] = {
@@ -277,7 +290,7 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
         if set(plan.notebooks) == set(discover()):
             timings["_collection"] = {"seconds": round(wall, 1), "jobs": plan.jobs}  # the whole collection
     _write_timings(plan.results_dir, timings, machine)
-    print(f"peginhole: wrote {claims_json} and {report}", flush=True)
+    print(f"peginhole: wrote {paths.relative(claims_json)} and {paths.relative(report)}", flush=True)
     if plan.in_place and not failed:
         update_readme(paths.REPO_ROOT / "README.md", plan.results_dir)
     return 1 if failed else 0

@@ -7,20 +7,32 @@ Nothing is shown or saved here: the notebook calls ``run.savefig``. Lengths are 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.patches import Circle, Patch
 
+from peginhole.axes import MOVES
 from peginhole.config import ParameterError
+from peginhole.control.search import STRATEGIES
 from peginhole.learn.direction_mlp import (
-    DIRECTIONS, LABEL_NAMES, N_LABELS, PAPER_ACCURACY, PAPER_TABLE1, DirectionField, DirectionMetrics,
+    LABEL_NAMES, N_LABELS, DirectionField, DirectionMetrics,
 )
+from peginhole.ledger import paper_value
 from peginhole.plotting import bars_beside_paper, mean_ci, plt
 
 MM = 1e3  # [mm/m] plotting scale
 LABEL_COLOURS = ("#4477aa", "#ee6677", "#228833", "#ccbb44")  # up, down, left, right (colour-blind safe)
 QUADRANT_TITLES = ("(a) left-up", "(b) right-up", "(c) left-down", "(d) right-down")
+
+
+def paper_table1() -> tuple[np.ndarray, float]:
+    """Table 1 of paper 000 from the claim ledger: precision, recall, F1 per label (rows in
+    :data:`LABEL_NAMES` order, shape (4, 3)) and the average accuracy."""
+    table = np.array([[paper_value(f"p1.table1.{m}_{name}") for m in ("precision", "recall", "f1")]
+                      for name in LABEL_NAMES])
+    return table, paper_value("p1.table1.accuracy")
 
 
 def _label_cmap():
@@ -80,7 +92,7 @@ def plot_direction_field(ax, field: DirectionField, *, arrows_every: int = 5, sh
         gx, gy = np.meshgrid(x, y)
         lab = field.predicted[sl]
         ok = lab >= 0
-        d = DIRECTIONS[np.where(ok, lab, 0)]
+        d = MOVES[np.where(ok, lab, 0)]
         ax.quiver(gx[sl][ok], gy[sl][ok], d[..., 0][ok], d[..., 1][ok], pivot="mid",
                   scale=30, width=0.004, color="k", alpha=0.7)
     lim = max(abs(extent[0]), abs(extent[1]), abs(extent[2]), abs(extent[3]))
@@ -160,16 +172,17 @@ def plot_table1(metrics: DirectionMetrics | Sequence[DirectionMetrics]):
     fig, axes = plt.subplots(1, 4, figsize=(13, 3.4), constrained_layout=True,
                              gridspec_kw={"width_ratios": [4, 4, 4, 1.6]})
     names = [f"{k} {n}" for k, n in enumerate(LABEL_NAMES)]
+    paper, paper_accuracy = paper_table1()
     for j, (ax, what) in enumerate(zip(axes[:3], ("precision", "recall", "f1"))):
         ours = [[getattr(m, what)[k] for m in runs] for k in range(N_LABELS)]
-        bars_beside_paper(ax, names, ours, PAPER_TABLE1[:, j].tolist(), ylabel="F1" if what == "f1" else what)
+        bars_beside_paper(ax, names, ours, paper[:, j].tolist(), ylabel="F1" if what == "f1" else what)
         ax.set_ylim(0, 1.25)
         ax.tick_params(axis="x", labelsize=8)
         if j:
             ax.get_legend().remove()
         else:
             ax.legend(frameon=False, loc="upper center", ncol=2, fontsize=8)
-    bars_beside_paper(axes[3], ["accuracy"], [[m.accuracy for m in runs]], [PAPER_ACCURACY], ylabel="accuracy")
+    bars_beside_paper(axes[3], ["accuracy"], [[m.accuracy for m in runs]], [paper_accuracy], ylabel="accuracy")
     axes[3].set_ylim(0, 1.25)
     axes[3].get_legend().remove()
     fig.suptitle(f"Table 1: held-out metrics, ours ({len(runs)} seed{'s' if len(runs) > 1 else ''}) beside the paper")
@@ -326,6 +339,45 @@ def search_gif_frames(result, renders: Sequence[np.ndarray], *, hole_radius: flo
     return frames
 
 
-__all__ = ["LABEL_COLOURS", "plot_force_settling", "search_gif_frames", "QUADRANT_TITLES", "plot_confusion", "plot_direction_field",
-           "plot_outcomes_over_starts", "plot_search_trajectories", "plot_strategy_comparison",
-           "plot_table1"]
+
+# ----------------------------------------------------------------------------- notebook 01 figures
+def confusion_and_field_figure(result: dict, cfg):
+    """The held-out confusion matrix and the predicted move over the grid of one seed's result
+    (``cfg``: notebook 01's ``Config``)."""
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), constrained_layout=True,
+                             gridspec_kw={"width_ratios": [1, 1.45]})
+    plot_confusion(axes[0], result["metrics"], title=f"confusion matrix (held-out, seed {result['seed']})")
+    step = max(1, int(round(1.0 / cfg.grid_spacing_mm)))
+    plot_direction_field(axes[1], result["field"], arrows_every=step, title="predicted move over the grid (all samples)",
+                         hole_radius=0.5 * (cfg.peg_diameter_mm + cfg.clearance_mm) * 1e-3)  # [m]
+    return fig
+
+
+def comparison_figure(results: list[dict], cfg):
+    """Success rate and steps of the three strategies over seeds, and the outcome by start of the
+    MLP and the spiral (seed 0)."""
+    fig = plt.figure(figsize=(14, 4.4), constrained_layout=True)
+    gs = fig.add_gridspec(1, 4, width_ratios=[1, 1, 1.5, 1.5])
+    ax_rate, ax_steps = fig.add_subplot(gs[0]), fig.add_subplot(gs[1])
+    per = {name: [[_Outcome(bool(ok), int(st)) for ok, st in zip(r["comparison"][name]["success"],
+                                                                  r["comparison"][name]["steps"])]
+                  for r in results] for name in STRATEGIES}
+    plot_strategy_comparison([ax_rate, ax_steps], per)
+    ax_rate.set_title(f"{len(results)} seeds x {len(results[0]['starts'])} starts", fontsize=10)
+    for j, name in enumerate(("MLP", "spiral")):
+        ax = fig.add_subplot(gs[2 + j])
+        c = results[0]["comparison"][name]
+        plot_outcomes_over_starts(ax, results[0]["starts"], c["success"], steps=c["steps"],
+                                  title=f"{name}: outcome by start (seed 0)")
+    return fig
+
+
+@dataclass(frozen=True)
+class _Outcome:
+    success: bool
+    steps: int
+
+
+__all__ = ["LABEL_COLOURS", "QUADRANT_TITLES", "comparison_figure", "confusion_and_field_figure", "plot_confusion",
+           "plot_direction_field", "plot_force_settling", "plot_outcomes_over_starts", "plot_search_trajectories",
+           "plot_strategy_comparison", "plot_table1", "search_gif_frames"]
