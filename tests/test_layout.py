@@ -1,6 +1,7 @@
 """The package's dependency rules, read from the import statements of ``lib/peginhole``.
 
-- Dependencies point down: the neutral modules (``axes``, ``config``, ``seeding``, ``paths``, ``progress``)
+- Dependencies point down: the neutral modules (``axes``, ``config``, ``seeding``, ``paths``, ``progress``,
+  ``cluster``)
   import nothing else of the package; ``sim`` imports no ``control``, ``envs`` or ``learn``;
   ``learn`` imports no ``sim`` or ``envs``; nothing below ``experiments`` imports it.
 - No experiments module imports another (each composes one notebook from the package).
@@ -19,7 +20,7 @@ import pytest
 
 from peginhole import paths
 
-NEUTRAL = {"axes", "config", "seeding", "paths", "progress"}
+NEUTRAL = {"axes", "config", "seeding", "paths", "progress", "cluster"}
 # what each part may import besides itself and the neutral modules
 ALLOWED = {
     "sim": set(),
