@@ -244,21 +244,22 @@ def bench_phases(pegs: int, clearance_mm: float, physics_dt: float, *, max_free:
 
 
 # ------------------------------------------------------------------------- 2 vs 1 Dask worker
-def seed_workload(seed: int, physics_dt: float | None = None) -> float:
+def seed_workload(seed: int, physics_dt: float | None = None) -> tuple[float, float]:
     """One seed of a small seed-parallel job: a compliant single-peg insertion into a 0.04 mm
-    fit from a seeded random start; returns the depth reached [mm]."""
+    fit from a seeded random start; returns the depth reached [mm] and the CPU time it took [s]."""
+    t = time.process_time()
     env = make_env(physics_dt, clearance_mm=0.04, hole_depth_mm=10.0, ft_noise=True,
                    terminate_on_unsafe=False, init_offset_mm=0.4, init_tilt_deg=0.5)
     try:
         env.reset(seed=seed)
         r = audit.admittance_insert(env, max_steps=60, seed=seed, stop_depth_mm=1e9,
                                     options=None)
-        return r.depth_mm
+        return r.depth_mm, time.process_time() - t
     finally:
         env.close()
 
 
-def bench_workers(seeds: int = 6, physics_dt: float | None = None) -> dict:
+def bench_workers(seeds: int = 8, physics_dt: float | None = None) -> dict:
     """Wall time of ``seeds`` independent seeds on a LocalCluster of 1 and of 2 worker
     processes (1 thread each), through the backend the notebooks use."""
     import cloudpickle
@@ -280,6 +281,9 @@ def bench_workers(seeds: int = 6, physics_dt: float | None = None) -> dict:
                                            [{"seed": s} for s in range(1, seeds + 1)],
                                            shared={"physics_dt": physics_dt})
             out[f"wall_s_{n}"] = time.perf_counter() - t
+            # CPU seconds the tasks got per wall second: how many cores the run really had
+            out[f"cores_used_{n}"] = sum(c for _, c in results[n]) / out[f"wall_s_{n}"]
+            results[n] = [d for d, _ in results[n]]
             cluster.connect(lc.scheduler_address).close()
     out["speedup_2_over_1"] = out["wall_s_1"] / out["wall_s_2"]
     out["identical_results"] = results[1] == results[2]
@@ -339,7 +343,9 @@ def phase_markdown(data: dict) -> str:
                   f"of worker processes with 1 thread each; {w['seeds']} seeds of a 60-step single-peg insertion): "
                   f"1 worker {w['wall_s_1']:.1f} s, 2 workers {w['wall_s_2']:.1f} s, **speed-up "
                   f"{w['speedup_2_over_1']:.2f}×** on this {m['cpus']}-core machine; results identical: "
-                  f"{w['identical_results']}."]
+                  f"{w['identical_results']}. The tasks' CPU time per wall second (the cores they actually got "
+                  f"beside the machine's other load): {w['cores_used_1']:.2f} with 1 worker, "
+                  f"{w['cores_used_2']:.2f} with 2."]
     return "\n".join(lines) + "\n"
 
 

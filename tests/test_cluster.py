@@ -80,6 +80,23 @@ def test_a_failing_seed_raises_its_own_error(threads_cluster):
         cluster.map_calls(threads_cluster, lambda seed: 1 / seed, [{"seed": 1}, {"seed": 0}])
 
 
+def _notebook_like(address):
+    """A task that, like a notebook run on the cluster, waits for seed tasks on the same cluster."""
+    with cluster.worker_slot_released():
+        return cluster.map_calls(address, _double, [{"seed": s} for s in range(3)])
+
+
+def _double(seed):
+    return 2 * seed
+
+
+def test_a_task_waiting_for_its_seeds_does_not_hold_the_only_worker_thread():
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=":0") as lc:
+        task = cluster.connect(lc.scheduler_address).submit(_notebook_like, lc.scheduler_address)
+        assert task.result(timeout=60) == [0, 2, 4]  # without secede: a timeout (one thread, taken)
+
+
 def test_targets_table_uses_the_smallest_recorded_run_and_names_empty_notebooks(tmp_path):
     from peginhole.runner import discover
 
