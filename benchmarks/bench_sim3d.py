@@ -365,13 +365,16 @@ def table(physics_dts: list[float], workers: bool) -> dict:
     t0 = time.perf_counter()
     load0 = os.getloadavg()[0]
     scenes = []
-    for dt in physics_dts:
-        for pegs in (1, 2):
-            for clearance in (0.04, 0.02):
+    # the physics steps of one scene back to back, so that their comparison sees the same load
+    for pegs in (1, 2):
+        for clearance in (0.04, 0.02):
+            for dt in physics_dts:
                 r = bench_phases(pegs, clearance, dt)
+                r["load"] = os.getloadavg()[0]
                 scenes.append(r)
                 print(f"{pegs} peg(s) {clearance} mm {dt * 1e3:g} ms: " + ", ".join(
                     f"{p} {_fmt(r[p] and r[p]['env_steps_per_s'])}" for p in PHASES), flush=True)
+    scenes.sort(key=lambda r: (r["physics_dt"], r["pegs"], -r["clearance_mm"]))
     data = {"date": time.strftime("%Y-%m-%d"), "scenes": scenes,
             "env_physics_dt_argument": ENV_TAKES_PHYSICS_DT}
     if workers:
