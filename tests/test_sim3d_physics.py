@@ -98,9 +98,20 @@ def test_clearance_audit_penetration_stays_well_below_the_clearance():
 def pressed():
     env = make()
     try:
-        yield audit.press_setpoint(env, force=10.0, steps=150)
+        out = audit.press_setpoint(env, force=10.0, steps=150)
+        out["top_penetration_mm"] = env.sim.max_top_penetration * 1e3
+        out["rigid_penetration_mm"] = env.sim.max_penetration * 1e3
+        yield out
     finally:
         env.close()
+
+
+def test_the_plate_top_is_compliant_and_its_body_rigid(pressed):
+    """A flat 10 N press sinks the peg into the top layer by micrometres (about 30 contact
+    points at 2e4 N/m each: ~6e5 N/m), short of the rigid body beneath."""
+    from peginhole.sim.geometry import TOP_TRAVEL
+    assert 0.003 < pressed["top_penetration_mm"] < TOP_TRAVEL * 1e3  # tens of µm, within its travel
+    assert pressed["rigid_penetration_mm"] == 0.0
 
 
 def test_impedance_press_settles_at_10_N_without_sustained_oscillation(pressed):
@@ -135,13 +146,37 @@ def test_moments_carry_the_offset_direction():
     env = make(clearance_mm=1.0)
     try:
         flat = audit.offset_information(env, offset_mm=2.5, n_dirs=8, steps=50)
-        chamfer = audit.offset_information(env, offset_mm=1.5, n_dirs=8, steps=50)
+        chamfer = audit.offset_information(env, offset_mm=1.0, n_dirs=8, steps=50)
     finally:
         env.close()
     # partial overlap: the plate holds the peg on the far side -> moment along the offset
-    assert flat["mean_cos"] > 0.5 and flat["sign_flips"] == 0, flat
-    # on the chamfer the cone pushes the peg back: consistent, with the opposite sign
+    assert flat["mean_cos"] > 0.8 and flat["sign_flips"] == 0, flat
+    # the peg's rim on the chamfer's rigid cone (0.5 mm down): the cone pushes the peg back
+    # towards the hole, and that lateral force times the lever to the sensor dominates the
+    # moment: consistent, with the opposite sign
     assert chamfer["mean_cos"] < -0.5, chamfer
+
+
+def test_cartesian_stiffness_predicts_the_wrench_of_a_rigid_press():
+    """With a rigid plate top the pressed peg cannot move, so the wrench on it is what the servo
+    spring pushes with: K (commanded - measured TCP pose). K couples z with tilt by about 1 cm."""
+    from peginhole.sim.arm3d import SimSpec, matrix_to_rotvec
+    env = make(sim_spec=SimSpec(top_stiffness=None))
+    try:
+        audit.press_setpoint(env, force=10.0, steps=150, offset_mm=(25.0, 0.0))
+        sim = env.sim
+        K = sim.cartesian_stiffness()
+        p, R = sim.tcp_pose()
+        dx = np.concatenate([sim.pos_cmd - p, matrix_to_rotvec(sim.rot_cmd @ R.T)])
+        info = env._info(unsafe=False, success=False)
+    finally:
+        env.close()
+    assert np.allclose(K, K.T, rtol=1e-6, atol=1e-6 * np.abs(K).max())
+    assert 0.005 < abs(K[3, 2] / K[2, 2]) < 0.02  # [m] z-tilt coupling
+    push = -K @ dx  # wrench of the environment on the peg, about the TCP
+    np.testing.assert_allclose(push[2], info["wrench_tcp"][2], rtol=0.02)
+    # the moments within 10 N x 1 mm: the load centroid to 1 mm
+    np.testing.assert_allclose(push[3:5], info["wrench_tcp"][3:5], atol=10.0 * 1e-3)
 
 
 def test_arm_is_a_stiff_linear_spring_in_z():
