@@ -361,7 +361,19 @@ def test_stored_paired_and_trend_values_follow_from_the_saved_data(tmp_path):
     tool.main(tmp_path)
     for nb in ("01_search_mlp", "02_fuzzy_q_insert", "04_passive_compliance"):
         name = f"claims/{nb}.json"
-        assert json.loads((tmp_path / name).read_text()) == json.loads((results / name).read_text()), nb
+        # the data files keep 4-5 decimals, the notebooks record full precision
+        assert _close(json.loads((tmp_path / name).read_text()), json.loads((results / name).read_text())), nb
+
+
+def _close(a, b, rel=1e-4, abs_=1e-3) -> bool:
+    """Equal structures whose numbers agree to ``rel`` (recursively)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_close(a[k], b[k], rel, abs_) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_close(x, y, rel, abs_) for x, y in zip(a, b))
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        return math.isclose(a, b, rel_tol=rel, abs_tol=abs_)
+    return a == b
 
 
 def test_entries_stored_in_another_form_count_as_not_yet_run(tmp_path, claims_file):
