@@ -14,6 +14,8 @@ value passed explicitly (``-p seeds 3``) is kept.
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -36,8 +38,20 @@ def bounded(default: Any, lo: float | None = None, hi: float | None = None, *,
     return field(default=default, metadata=meta)
 
 
+def check_number(name: str, value: Any, *, integer: bool = False) -> None:
+    """Raise :class:`ParameterError` unless ``value`` is a finite real number (an integer when
+    ``integer``); ``True``/``False`` and strings are not numbers."""
+    kind = numbers.Integral if integer else numbers.Real
+    if isinstance(value, bool) or not isinstance(value, kind):
+        raise ParameterError(f"{name} = {value!r} must be {'an integer' if integer else 'a number'}")
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} = {value!r} must be finite")
+
+
 def check_range(name: str, value: float, lo: float | None = None, hi: float | None = None) -> None:
-    """Raise :class:`ParameterError` unless ``lo <= value <= hi`` (either bound optional)."""
+    """Raise :class:`ParameterError` unless ``value`` is a finite number with ``lo <= value <= hi``
+    (either bound optional)."""
+    check_number(name, value)
     if (lo is not None and value < lo) or (hi is not None and value > hi):
         raise ParameterError(f"{name} = {value!r} is out of range: allowed {_range_text(lo, hi)}")
 
@@ -68,6 +82,16 @@ def check_positive(name: str, value) -> None:
         raise ParameterError(f"{name} = {value!r} must be a positive number")
 
 
+def fixed_vector(x, name: str, n: int, what: str = "") -> "np.ndarray":
+    """``x`` as a new float array of shape ``(n,)`` with finite entries, or a one-line
+    :class:`ParameterError` naming it (``what`` lists the entries, e.g. ``"x, y, z"``)."""
+    a = finite_array(x, name)
+    if a.shape != (n,):
+        entries = f" ({what})" if what else ""
+        raise ParameterError(f"{name} must have shape ({n},){entries}, got shape {a.shape}")
+    return a.copy()
+
+
 def _range_text(lo: float | None, hi: float | None) -> str:
     if lo is not None and hi is not None:
         return f"[{lo}, {hi}]"
@@ -88,8 +112,7 @@ def _coerce(name: str, value: Any, annotation: Any) -> Any:
             raise ParameterError(f"{name} = {value!r} must be an integer")
         return value
     if annotation is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ParameterError(f"{name} = {value!r} must be a number")
+        check_number(name, value)
         return float(value)
     if annotation is str:
         if not isinstance(value, str):
@@ -193,4 +216,5 @@ def _check_metadata(name: str, value: Any, meta: Mapping[str, Any]) -> None:
         check_range(name, v, lo, hi)
 
 
-__all__ = ["NotebookConfig", "ParameterError", "bounded", "check_range", "field"]
+__all__ = ["NotebookConfig", "ParameterError", "bounded", "check_number", "check_range", "field", "finite_array",
+           "fixed_vector"]

@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from peginhole.config import ParameterError, check_range
+from peginhole.config import ParameterError, check_number, check_range, fixed_vector
 from peginhole.sim import arm3d
 from peginhole.sim.arm3d import InsertionSim, SimSpec, cross, matrix_to_rotvec, rotvec_to_matrix
 from peginhole.sim.ft_sensor import FTSensorSpec
@@ -120,6 +120,18 @@ class InsertEnv(gym.Env):
                  physics_dt: float = arm3d.PHYSICS_DT):
         if render_mode not in (None, "rgb_array"):
             raise ParameterError(f"render_mode = {render_mode!r} is not allowed: choose None or 'rgb_array'")
+        for name, value in (("clearance_mm", clearance_mm), ("peg_diameter_mm", peg_diameter_mm),
+                            ("chamfer_mm", chamfer_mm), ("chamfer_angle_deg", chamfer_angle_deg),
+                            ("hole_depth_mm", hole_depth_mm), ("control_dt", control_dt), ("friction", friction)):
+            check_number(name, value)
+        if goal_depth_mm is not None:
+            check_number("goal_depth_mm", goal_depth_mm)
+        for name, value in (("pegs", pegs), ("hole_facets", hole_facets)):
+            check_number(name, value, integer=True)
+        check_range("friction", friction, 0.0, 2.0)
+        check_range("clearance_mm", clearance_mm, None, 5.0)  # negative: an interference fit
+        check_range("peg_diameter_mm", peg_diameter_mm, 2.0, 80.0)
+        check_range("hole_depth_mm", hole_depth_mm, 2.0, 100.0)
         if not isinstance(max_steps, (int, np.integer)) or isinstance(max_steps, bool) or max_steps < 1:
             raise ParameterError(f"max_steps = {max_steps!r} must be an integer >= 1")
         check_range("init_offset_mm", init_offset_mm, 0.0, WORKSPACE_XY * 1e3)
@@ -194,16 +206,14 @@ class InsertEnv(gym.Env):
         return self._obs(), self._info(unsafe=False, success=False)
 
     def step(self, action):
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(6), -1.0, 1.0)
+        a = np.clip(fixed_vector(action, "action", 6, "x, y, z, rx, ry, rz"), -1.0, 1.0)
         delta = np.concatenate([a[:3] * self.max_translation, a[3:] * self.max_rotation])
         return self.step_pose(delta)
 
     def step_pose(self, delta):
         """One control step with a pose increment in SI (m, m, m, rad, rad, rad), clipped to the
         action limits; returns the usual ``(obs, reward, terminated, truncated, info)``."""
-        d = np.asarray(delta, dtype=np.float64).reshape(6)
-        if not np.all(np.isfinite(d)):
-            raise ParameterError(f"action must be finite, got {delta!r}")
+        d = fixed_vector(delta, "delta", 6, "x, y, z, rx, ry, rz [m, rad]")
         d[:3] = np.clip(d[:3], -self.max_translation, self.max_translation)
         d[3:] = np.clip(d[3:], -self.max_rotation, self.max_rotation)
         d = self._clamp_to_workspace(d)
@@ -273,3 +283,4 @@ class InsertEnv(gym.Env):
             "ik_residual": float(self._ik_residual),
             "steps": self._steps,
         }
+

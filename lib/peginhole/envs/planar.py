@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from peginhole.config import ParameterError, check_range
+from peginhole.config import ParameterError, check_range, fixed_vector
 from peginhole.sim import planar
 from peginhole.sim.planar_task import BASE_PERIOD, Settings, sample_starts, stage_cost
 
@@ -71,6 +71,9 @@ class PlanarCompliantEnv(gym.Env):
         check_range("stiffness_scale", stiffness_scale, 1e-3, 1e4)
         check_range("noise_sigma", noise_sigma, 0.0, 0.5)
         check_range("duration", duration, BASE_PERIOD, 60.0)
+        check_range("control_period", control_period, BASE_PERIOD, duration)
+        check_range("peg_width", peg_width, 0.005, 0.2)
+        check_range("hole_width", hole_width, peg_width, 0.25)
         steps = control_period / BASE_PERIOD
         if control_period <= 0 or abs(steps - round(steps)) > 1e-9:
             raise ParameterError(
@@ -106,7 +109,7 @@ class PlanarCompliantEnv(gym.Env):
     def step(self, action):
         if self._obs is None:
             raise RuntimeError("call reset() before step()")
-        a = np.clip(np.asarray(action, dtype=float).reshape(3), self.action_space.low,
+        a = np.clip(fixed_vector(action, "action", 3, "w_x, w_y [N], w_theta [N m]"), self.action_space.low,
                     self.action_space.high)
         theta_m, phi_m = self._obs
         jac = planar.jacobian(theta_m[0], peg_length=self.settings.force_offset)
