@@ -95,6 +95,35 @@ def test_parameters_cell_mirrors_the_config_field_for_field(key):
         assert eval(cell[f]) == getattr(defaults, f), f"notebook {key}: {f} = {cell[f]} differs from the config"
 
 
+@pytest.mark.parametrize("key", sorted(NOTEBOOK_CONFIGS))
+def test_parameters_cell_says_the_meaning_and_unit_of_every_line(key):
+    """Each line of the parameters cell carries the first line of its field's docstring as a
+    comment, exactly as ``tools/sync_parameters.py`` writes it (one source for both)."""
+    import importlib
+    import json
+
+    from peginhole.config import field_docs, parameters_cell
+    from peginhole.runner import discover
+
+    module, name = NOTEBOOK_CONFIGS[key].split(":")
+    cls = getattr(importlib.import_module(module), name)
+    nb = json.loads(discover()[key].read_text(encoding="utf-8"))
+    cell = next(c for c in nb["cells"] if "parameters" in c["metadata"].get("tags", []))
+    assert "".join(cell["source"]) == parameters_cell(cls), \
+        f"notebook {key}: run tools/sync_parameters.py {discover()[key].name} {NOTEBOOK_CONFIGS[key]}"
+    docs = field_docs(cls)
+    assert all(docs.get(f) for f in docs) and set(docs) >= {"quick", "n_jobs"}
+
+
+def test_field_docs_reads_each_fields_docstring_and_the_bases():
+    from peginhole.config import field_docs, parameters_cell
+
+    assert field_docs(Demo)["quick"].startswith("reduced budgets")
+    cell = parameters_cell(Demo).splitlines()
+    assert cell[0].startswith("quick = False  # reduced budgets")
+    assert any(line.startswith('out_dir = ""  # ') for line in cell)
+
+
 def test_result_dict_leaves_out_exactly_the_run_settings():
     from peginhole.config import RUN_SETTINGS
 

@@ -143,9 +143,9 @@ class NotebookConfig:
     n_jobs: int = bounded(1, 1, 64)
     """processes for independent seeds inside this notebook (joblib/loky)"""
     out_dir: str = ""
-    """where claims and figures go; empty = results/ (full) or build/quick/results (quick)"""
+    """where claims and figures go; empty: results/ (full) or build/quick/results (quick)"""
     cache_dir: str = ""
-    """joblib cache for expensive stages; empty = .cache/joblib (full) or build/quick/cache"""
+    """joblib cache for expensive stages; empty: .cache/joblib (full) or build/quick/cache"""
 
     QUICK: ClassVar[dict[str, Any]] = {}
 
@@ -199,6 +199,46 @@ class NotebookConfig:
         return ", ".join(f"{k}={v}" for k, v in self.as_dict().items() if k not in skip)
 
 
+def field_docs(cls: type) -> dict[str, str]:
+    """The docstring written under each dataclass field of ``cls`` and its bases (read from the
+    source: Python keeps no attribute docstrings)."""
+    import ast
+    import inspect
+    import textwrap
+
+    docs: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        if klass is object or not dataclasses.is_dataclass(klass):
+            continue
+        body = ast.parse(textwrap.dedent(inspect.getsource(klass))).body[0].body
+        for node, after in zip(body, body[1:]):
+            if (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)
+                    and isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant)
+                    and isinstance(after.value.value, str)):
+                docs[node.target.id] = inspect.cleandoc(after.value.value)
+    return docs
+
+
+def parameters_cell(cls: type) -> str:
+    """The source of a notebook's ``parameters`` cell for config ``cls``: every field with its
+    default as a literal and, as its comment, the first line of the field's docstring."""
+    import json
+
+    docs = field_docs(cls)
+    defaults = cls()
+    lines = []
+    for f in dataclasses.fields(cls):
+        value = getattr(defaults, f.name)
+        literal = json.dumps(value) if isinstance(value, str) else repr(value)
+        if isinstance(value, tuple):
+            literal = repr(list(value))
+        summary = docs.get(f.name, "").splitlines()[0] if docs.get(f.name) else ""
+        if "=" in summary:  # papermill cannot parse a parameter line with "=" in its comment
+            raise ValueError(f"{cls.__name__}.{f.name}: the docstring's first line may not contain '='")
+        lines.append(f"{f.name} = {literal}" + (f"  # {summary}" if summary else ""))
+    return "\n".join(lines)
+
+
 def _check_metadata(name: str, value: Any, meta: Mapping[str, Any]) -> None:
     choices = meta.get("choices")
     if choices is not None:
@@ -217,4 +257,4 @@ def _check_metadata(name: str, value: Any, meta: Mapping[str, Any]) -> None:
 
 
 __all__ = ["NotebookConfig", "ParameterError", "bounded", "check_number", "check_range", "field", "finite_array",
-           "fixed_vector"]
+           "field_docs", "fixed_vector", "parameters_cell"]

@@ -57,7 +57,7 @@ class Config(NotebookConfig):
     slow_stiffness: list[float] = bounded([1.0, 2.0, 3.0], 0.1, 1000.0)
     """spring multipliers of Table IV"""
     alpha: float = bounded(0.6, 1e-6, 100.0)
-    """learning-rate scale: eta = alpha * diag(sigma_z^2)"""
+    """learning-rate scale alpha: the step size is eta, alpha times diag(sigma_z^2)"""
     sigma_z: list[float] = bounded([0.2, 0.2, 0.002], 1e-6, 100.0)
     """std of the exploration noise Z on (w_x [N], w_y [N], w_theta [Nm])"""
     w_max: list[float] = bounded([5.0, 5.0, 0.1], 1e-3, 1000.0)

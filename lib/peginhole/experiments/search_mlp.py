@@ -48,52 +48,56 @@ class Config(NotebookConfig):
     """Parameters of notebook 01 (mirrors its ``parameters`` cell)."""
 
     seeds: int = bounded(5, 1, 20)
-    """independent seeds 0..seeds-1: each trains its own MLP (split and initial weights) on the
-    one collected dataset and runs every search with its own sensor noise and random starts;
-    every reported rate is a mean over these with a 95% CI"""
+    """independent seeds 0..seeds-1; every rate is a mean over them with a 95% CI
+
+    Each trains its own MLP (split and initial weights) on the one collected dataset and runs
+    every search with its own sensor noise and random starts."""
     collection_seed: int = bounded(0, 0, 10**6)
-    """seed of the training collection (its sensor noise); the map collection uses the next one"""
+    """seed of the training collection's sensor noise (the map collection uses the next one)"""
     grid_half_range_mm: float = bounded(10.0, 0.5, 14.0)
     """half width of the square collection grid around the hole centre [mm] (paper: 10)"""
     grid_spacing_mm: float = bounded(0.2, 0.1, 5.0)
     """collection grid spacing [mm] (paper: 0.2, i.e. 101 x 101 points)"""
     force_target_n: float = bounded(5.0, 0.5, 40.0)
-    """normal contact force the force loop holds during collection and search [N]
-    (paper: not stated; the authors' search code holds Fz = 5 N)"""
+    """normal force the force loop holds during collection and search [N]
+
+    The paper does not state it; the authors' search code holds Fz = 5 N."""
     force_band_n: float = bounded(0.5, 0.05, 5.0)
     """|Fz - target| that counts as settled [N] (authors' code: 0.5 N)"""
     steady_steps: int = bounded(3, 1, 50)
-    """consecutive settled control periods before a sample is taken or a move executes"""
+    """settled control periods in a row before a sample is taken or a move executes"""
     damping_z: float = bounded(800.0, 50.0, 1e5)
     """eq. (1) damping B_d along z [N s/m] (authors' code: 800)"""
     settle_max_steps: int = bounded(40, 5, 1000)
     """cap on control periods (8 ms each) spent settling one grid point"""
     ft_noise: bool = True
-    """sensor noise, bias, drift model on (the issue asks for it on during collection)"""
+    """F/T sensor noise, bias and drift model on (as a real sensor during collection)"""
     clearance_mm: float = bounded(1.0, 0.02, 5.0)
     """diametral peg-hole clearance [mm] (paper: 1 mm)"""
     peg_diameter_mm: float = bounded(30.0, 10.0, 40.0)
     """peg diameter [mm] (paper: not stated; the simulator's default)"""
     fig8_offset_mm: float = bounded(6.0, 0.5, 10.0)
-    """Fig 8 start errors: (+-a, +-a) [mm], one per quadrant (paper: values not given)"""
+    """Fig. 8 start errors (+-a, +-a), one per quadrant [mm] (paper: not given)"""
     search_step_mm: float = bounded(0.5, 0.05, 5.0)
     """search increment [mm] (paper: 0.5)"""
     max_search_steps: int = bounded(120, 5, 5000)
     """cap on moves of one search in the 3D simulator"""
     sim_starts: int = bounded(4, 0, 500)
-    """random starts per seed searched by the MLP in the 3D simulator, besides the four Fig 8
-    starts (they also check the map probe of the comparison)"""
+    """random starts per seed searched by the MLP in the 3D simulator, besides Fig. 8's four
+
+    They also check the map probe of the comparison reading by reading."""
     compare_starts: int = bounded(100, 4, 5000)
-    """random starts per seed for the MLP / spiral / random-walk comparison (issue: >= 100)"""
+    """random starts per seed for the MLP / spiral / random-walk comparison"""
     compare_max_steps: int = bounded(1500, 10, 100000)
     """cap on moves per search in the comparison (a spiral from 10 mm needs ~1300)"""
     map_half_range_mm: float = bounded(12.0, 0.5, 14.0)
-    """half width of the second, independent collection the comparison's probe reads [mm]; its
-    nodes are the search lattice (spacing = ``search_step_mm``), pressed with the sensor noise
-    off (the probe adds the sensor's noise at every reading); wider than the starts' ±10 mm
-    because searches wander"""
+    """half width of the second collection, the recorded map the comparison reads [mm]
+
+    Its nodes are the search lattice (spacing = ``search_step_mm``), pressed with the sensor
+    noise off (the probe adds the sensor's noise at every reading); wider than the starts'
+    ±10 mm because searches wander."""
     slide_check: bool = True
-    """also run the four Fig 8 searches with each move executed in contact (deviation 3)"""
+    """also run Fig. 8's four searches with each move executed in contact (deviation 3)"""
     render_gif: bool = True
     """write an animated GIF of one search"""
 
