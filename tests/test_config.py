@@ -72,7 +72,7 @@ def test_check_range_open_bounds():
 
 NOTEBOOK_CONFIGS = {"01": "peginhole.experiments.search_mlp:Config",
                     "02": "peginhole.experiments.fuzzy_q_insert:Config",
-                    "03": "peginhole.config:NotebookConfig",
+                    "03": "peginhole.experiments.gvf_fldvtsp:Config",
                     "04": "peginhole.experiments.passive_compliance:Config"}
 
 

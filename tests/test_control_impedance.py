@@ -79,3 +79,24 @@ def test_bad_parameters_raise_one_line_errors(kw, name):
     assert "\n" not in str(err.value)
     if name:
         assert name in str(err.value)
+
+
+def test_force_error_pd_is_eq_12_of_paper_001():
+    from peginhole.control.impedance import force_error_pd
+
+    Kp = np.array([0.015, 0.015, 0.02, 0.015, 0.015, 0.015])  # [mm/N, deg/(N m)] Table I maxima
+    Kd = 0.3 * Kp
+    e_prev = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])  # free space: F = 0, F_d = -50 N
+    e = np.array([2.0, -1.0, -10.0, 0.1, 0.0, -0.2])
+    u = force_error_pd(e, e_prev, Kp, Kd)
+    # z: 0.02 * -10 + 0.006 * (-10 + 50) = -0.2 + 0.24
+    assert u[2] == pytest.approx(0.04)
+    assert u[0] == pytest.approx(0.015 * 2.0 + 0.0045 * 2.0)
+    np.testing.assert_allclose(u, Kp * e + Kd * (e - e_prev))
+    # no derivative term on a steady error: u = K_p e, and a zero error commands nothing
+    np.testing.assert_allclose(force_error_pd(e, e, Kp, Kd), Kp * e)
+    assert np.all(force_error_pd(np.zeros(6), np.zeros(6), Kp, Kd) == 0.0)
+    with pytest.raises(ParameterError, match="Kp and Kd must be >= 0"):
+        force_error_pd(e, e, -Kp, Kd)
+    with pytest.raises(ParameterError, match="error must have 6 entries"):
+        force_error_pd(np.zeros(5), e, Kp, Kd)

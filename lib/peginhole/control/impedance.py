@@ -92,3 +92,27 @@ class AdmittanceController:
             self.v = dx / self.dt
         self.x = self.x + dx
         return dx
+
+
+def force_error_pd(error, error_prev, Kp, Kd) -> np.ndarray:
+    """The expert command of paper 001 (Hou et al.), eq. (12): ``u = K_p∘e + K_d∘ė``.
+
+    A proportional-derivative law on the force error ``e = F_d − F`` that returns a pose
+    increment per control step (the position-controlled arm executes it in one step). The
+    derivative is the difference per control step, ``ė_t = e_t − e_{t−1}`` (the paper has no
+    fixed control period: one move per step). Units are the caller's: with ``e`` in [N, N m]
+    and ``K_p`` in [mm/N, deg/(N m)] (paper 001's Table I) ``u`` is in [mm, deg]; ``K_d`` has
+    the same unit as ``K_p`` (per step). Elementwise over the six axes; batches broadcast.
+    """
+    e = np.asarray(error, dtype=float)
+    e_prev = np.asarray(error_prev, dtype=float)
+    kp = np.asarray(Kp, dtype=float)
+    kd = np.asarray(Kd, dtype=float)
+    for name, a in (("error", e), ("error_prev", e_prev), ("Kp", kp), ("Kd", kd)):
+        if a.shape[-1:] != (6,) and a.ndim != 0:
+            raise ParameterError(f"{name} must have 6 entries on its last axis, got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ParameterError(f"{name} must be finite")
+    if np.any(kp < 0) or np.any(kd < 0):
+        raise ParameterError("Kp and Kd must be >= 0 in all six directions")
+    return kp * e + kd * (e - e_prev)

@@ -18,6 +18,11 @@ Every fuzzy system in the three papers is built from the same three pieces:
   the weighted average ``y = sum_i phi_i c_i / sum_i phi_i`` (zero-order Takagi-Sugeno).
   Paper 000's two-layer reward (Table 2) is three of these; fuzzy Q-learning uses the rule
   base's ``phi`` directly (:mod:`peginhole.learn.fql`).
+- :class:`MamdaniSystem` -- the same premises with min t-norm, output *sets* per rule, min
+  implication, max aggregation and centroid defuzzification (scikit-fuzzy's defaults, used
+  by the public code of paper 001 for its gain map). With crisp consequents at the output
+  sets' centres, :class:`FuzzySystem` is the weighted-average defuzzification the paper
+  itself describes (section III-B step 3); notebook 03 shows both.
 
 Because the sets are a partition of unity and the t-norm is the product, the weighted
 average is multilinear interpolation of the consequent grid between the set centres: a
@@ -36,7 +41,7 @@ import numpy as np
 
 from peginhole.config import ParameterError, finite_array
 
-__all__ = ["FuzzySystem", "RuleBase", "TriangularSets"]
+__all__ = ["FuzzySystem", "MamdaniSystem", "RuleBase", "TriangularSets"]
 
 
 class TriangularSets:
@@ -193,3 +198,70 @@ class FuzzySystem:
     def __repr__(self) -> str:
         return f"FuzzySystem({self.name!r}, {self.rule_base!r})"
 
+
+
+class MamdaniSystem:
+    """Min/max inference with output sets and centroid defuzzification.
+
+    For input ``x``: rule ``i`` fires with ``w_i = min_k mu_{k, i_k}(x_k)`` (min t-norm, as
+    scikit-fuzzy's ``&``); it clips its output set at ``w_i`` (min implication); the clipped
+    sets are combined by ``max``; the output is the centroid of that aggregate over a grid of
+    ``resolution`` points spanning the output sets' range.
+
+    Args:
+        inputs: one :class:`TriangularSets` per input.
+        output: the output sets (their range is the output's universe).
+        rules: per rule, the index of its output set; flat ``(n_rules,)`` in rule order or a
+            grid of shape ``(N_0, N_1, ...)`` (rows = sets of input 0, as a printed table).
+        resolution: number of universe points for the centroid (>= 3).
+        name: the output's name.
+    """
+
+    def __init__(self, inputs: Sequence[TriangularSets], output: TriangularSets,
+                 rules: np.ndarray | Sequence, *, resolution: int = 201, name: str = "y") -> None:
+        self.rule_base = RuleBase(inputs)
+        if not isinstance(output, TriangularSets):
+            raise ParameterError(f"{name}: output must be TriangularSets")
+        r = np.asarray(rules)
+        if r.shape == self.rule_base.shape:
+            r = r.reshape(-1)
+        if r.shape != (self.rule_base.n_rules,) or not np.issubdtype(r.dtype, np.integer) \
+                or np.any(r < 0) or np.any(r >= output.n):
+            raise ParameterError(f"{name}: rules must give one output set index in [0, {output.n - 1}] "
+                                 f"for each of the {self.rule_base.n_rules} rules")
+        if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or resolution < 3:
+            raise ParameterError(f"{name}: resolution = {resolution!r} must be an integer >= 3")
+        self.output = output
+        self.rules = r.astype(int)
+        self.rules.flags.writeable = False
+        self.name = name
+        lo, hi = output.range
+        self.universe = np.linspace(lo, hi, int(resolution))
+        self._out_mu = output(self.universe).T  # (n_out_sets, resolution)
+
+    def strengths(self, x: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Min t-norm firing strengths (not normalised), shape ``x.shape[:-1] + (n_rules,)``."""
+        x = np.asarray(x, dtype=float)
+        rb = self.rule_base
+        if x.ndim == 0 or x.shape[-1] != rb.n_inputs:
+            raise ParameterError(f"{self.name}: state must have {rb.n_inputs} inputs on its last axis, "
+                                 f"got shape {x.shape}")
+        w = rb.inputs[0](x[..., 0])
+        for k in range(1, rb.n_inputs):
+            mu = rb.inputs[k](x[..., k])
+            w = np.minimum(w[..., :, None], mu[..., None, :]).reshape(x.shape[:-1] + (-1,))
+        return w
+
+    def __call__(self, x: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Centroid of the max-aggregated, min-clipped output sets."""
+        w = self.strengths(x)
+        n_out = self.output.n
+        # strongest rule per output set (max aggregation of sets with equal shape)
+        per_set = np.stack([np.max(np.where(self.rules == k, w, 0.0), axis=-1) for k in range(n_out)],
+                           axis=-1)
+        agg = np.max(np.minimum(per_set[..., :, None], self._out_mu), axis=-2)
+        area = agg.sum(axis=-1)
+        return (agg @ self.universe) / area
+
+    def __repr__(self) -> str:
+        return f"MamdaniSystem({self.name!r}, {self.rule_base!r})"

@@ -1,0 +1,426 @@
+"""Notebook 03 (paper 001, Hou et al., FLDVTSP-RL), part 1: variable time-scale predictions
+(GVFs learned by on- and off-policy TD(λ), section II and IV-B) and the fuzzy gain map
+(section III-B, Table I) on the dual peg-in-hole task (section IV-A).
+
+The mechanisms live elsewhere: the task in :mod:`peginhole.envs.dual_peg`, eq. (12) in
+:mod:`peginhole.control.impedance`, GVFs in :mod:`peginhole.learn.gvf`, tile coding in
+:mod:`peginhole.learn.tiles`, the gain map in :mod:`peginhole.learn.fls_gains`. This module
+wires them into Algorithm 1 and the paper's Figs. 7-10:
+
+- :func:`make_env` builds the task with the motion of the behaviour policy (one direction a
+  step, magnitude from eq. 12);
+- :func:`collect` runs a policy over the six directions for a number of steps (Algorithm 1,
+  lines 2-13) and returns a :class:`Record`;
+- :func:`questions` turns a record into cumulants and continuations (eqs. 20, 21, and the
+  force at a time scale) and :func:`make_horde` builds the GVFs that ask them;
+- :func:`learn_horde` runs TD(λ) over a record in time order (lines 14-22);
+- :func:`evaluate_seed` does all of it for one seed, with held-out records for the true
+  returns, and returns the errors the claims need.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from peginhole.axes import AXES
+from peginhole.config import NotebookConfig, ParameterError, bounded
+from peginhole.envs.dual_peg import (INIT_POSES, DirectionImpedanceWrapper, DualPegTask,
+                                     make_dual_peg_env)
+from peginhole.learn.fls_gains import GAIN_MAX
+from peginhole.learn.gvf import (BEHAVIOUR_POLICY, GVF, TARGET_POLICY_1, TARGET_POLICY_2, Horde,
+                                 true_returns)
+from peginhole.learn.tiles import TileCoder
+from peginhole.seeding import seed_everything
+
+CHANNELS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")  # the six predictions, state entries 6-11
+POLICIES = {"mu": BEHAVIOUR_POLICY, "pi1": TARGET_POLICY_1, "pi2": TARGET_POLICY_2}
+
+
+@dataclass
+class Config(NotebookConfig):
+    """Parameters of notebook 03 (mirrors its ``parameters`` cell)."""
+
+    seeds: int = bounded(5, 1, 50)
+    """independent seeds (0, 1, ..., seeds-1); every error is a mean over these with a 95% CI"""
+    train_steps: int = bounded(1000, 10, 100000)
+    """steps of behaviour-policy data per seed that the GVFs learn from (paper: 1000)"""
+    test_steps: int = bounded(300, 10, 100000)
+    """steps of each held-out record (behaviour policy, pi1, pi2), completed to the end of the
+    episode under way, on which learned predictions meet true returns"""
+    eval_steps: int = bounded(200, 10, 100000)
+    """the last steps of a held-out record on which errors are measured (the paper plots 200)"""
+    fig7_episodes: int = bounded(3, 2, 1000)
+    """episodes of each Fig. 7 record (fixed vs random initial pose, per chamfer size)"""
+    scene: str = bounded("nominal", choices=("nominal", "tight"))
+    """fit: nominal 29.96/30.00 mm (0.04 mm) or tight 29.98/30.00 mm (0.02 mm)"""
+    chamfer_mm: float = bounded(1.0, 0.0, 5.0)
+    """radial chamfer width of both holes used by Figs. 8-10 [mm] (the middle of the three)"""
+    chamfers_mm: list[float] = bounded([0.5, 1.0, 2.0], 0.0, 5.0)
+    """the three chamfer sizes of Fig. 6 (no numbers in the paper: our choice) [mm], each run in Fig. 7"""
+    hole_depth_mm: float = bounded(12.0, 5.0, 40.0)
+    """bore depth [mm]"""
+    goal_depth_mm: float = bounded(6.0, 1.0, 35.0)
+    """depth of the shallower peg tip that ends an episode as a success [mm]"""
+    init_height_mm: float = bounded(2.0, 0.0, 20.0)
+    """height of the peg tips above the plate at reset [mm]"""
+    init_pose: str = bounded("paper", choices=tuple(INIT_POSES))
+    """initial-pose noise of Figs. 8-10: paper (+-0.03 mm, +-0.5 deg) or code (+-0.3 mm, 0 deg)"""
+    physics_dt: float = bounded(0.001, 0.0005, 0.002)
+    """simulator step [s]; the control step is 8 ms"""
+    target_force_n: float = bounded(50.0, 1.0, 79.0)
+    """F_d^z: downward force the expert command of eq. (12) regulates [N] (authors' code: 50 N)"""
+    collect_gain_fraction: float = bounded(0.5, 0.01, 1.0)
+    """K_p during data collection as a fraction of Table I's maxima (0.5 = the M set's centre)"""
+    kd_ratio: float = bounded(0.3, 0.0, 5.0)
+    """K_d = kd_ratio * K_p (the paper derives K_d from K_p without saying how)"""
+    hit_force_n: float = bounded(5.0, 0.5, 79.0)
+    """the pegs 'hit the holes' (eqs. 20-21) while the measured force magnitude exceeds this [N]"""
+    n_tilings: int = bounded(10, 1, 64)
+    """tilings per state dimension (paper: ten)"""
+    tile_bins: int = bounded(10, 1, 100)
+    """tiles per tiling across [-1, 1] of one state dimension (not in the paper)"""
+    memory_size: int = bounded(1024, 16, 65536)
+    """feature entries per state dimension (paper: 1024)"""
+    alpha0: float = bounded(0.1, 1e-4, 1.0)
+    """TD(lambda) step size per active tile times their number: alpha = alpha0 / n_active"""
+    lam: float = bounded(0.6, 0.0, 1.0)
+    """trace decay lambda (authors' code default 0.6)"""
+    passes: int = bounded(1, 1, 100)
+    """passes over the training record in time order (Algorithm 1 reads it once)"""
+    gammas: list[float] = bounded([0.4, 0.8, 0.9, 0.96], 0.0, 0.999)
+    """discount rates of the Fig. 9 time-scale predictions (the authors' stored results use these)"""
+    force_gamma: float = bounded(0.9, 0.0, 0.999)
+    """discount of the Fig. 10 force predictions, cumulant (1 - gamma) F (time scale 10 steps)"""
+
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "train_steps": 150, "test_steps": 60,
+                                       "eval_steps": 60, "fig7_episodes": 2, "chamfers_mm": [1.0]}
+
+    def check(self) -> None:
+        if self.goal_depth_mm > self.hole_depth_mm - 1.0:
+            raise ParameterError(f"goal_depth_mm = {self.goal_depth_mm!r} must be at least 1 mm above the "
+                                 f"hole floor (hole_depth_mm = {self.hole_depth_mm!r})")
+        if len(self.gammas) < 2 or list(self.gammas) != sorted(set(self.gammas)):
+            raise ParameterError("gammas must list at least two distinct discount rates in increasing order")
+        if self.chamfer_mm not in self.chamfers_mm:
+            raise ParameterError(f"chamfer_mm = {self.chamfer_mm!r} must be one of chamfers_mm {self.chamfers_mm!r}")
+        if self.eval_steps > self.test_steps:
+            raise ParameterError(f"eval_steps = {self.eval_steps!r} must be <= test_steps = {self.test_steps!r}")
+
+    # ---------------------------------------------------------------- derived
+    def env_kwargs(self, **overrides) -> dict[str, Any]:
+        """Keyword arguments of :func:`make_env` (and of :func:`make_dual_peg_env`)."""
+        kw = dict(scene=self.scene, chamfer_mm=self.chamfer_mm, hole_depth_mm=self.hole_depth_mm,
+                  goal_depth_mm=self.goal_depth_mm, init_height_mm=self.init_height_mm,
+                  init_pose=self.init_pose, physics_dt=self.physics_dt,
+                  target_force_n=self.target_force_n, gain_fraction=self.collect_gain_fraction,
+                  kd_ratio=self.kd_ratio)
+        kw.update(overrides)
+        return kw
+
+    def learn_kwargs(self) -> dict[str, Any]:
+        return dict(n_tilings=self.n_tilings, tile_bins=self.tile_bins, memory_size=self.memory_size,
+                    alpha0=self.alpha0, lam=self.lam, passes=self.passes, gammas=tuple(self.gammas),
+                    force_gamma=self.force_gamma, hit_force_n=self.hit_force_n)
+
+
+# ---------------------------------------------------------------- the task
+def make_env(*, target_force_n: float = 50.0, gain_fraction: float = 0.5, kd_ratio: float = 0.3,
+             **scene) -> DirectionImpedanceWrapper:
+    """The dual peg-in-hole task with the behaviour policy's motion: one direction a step with
+    the magnitude of eq. (12) at fixed gains ``K_p = gain_fraction * GAIN_MAX`` (Table I) and
+    ``K_d = kd_ratio * K_p``. ``scene`` goes to :func:`make_dual_peg_env`."""
+    task = DualPegTask(make_dual_peg_env(**scene), target_force=(0.0, 0.0, -target_force_n, 0.0, 0.0, 0.0))
+    return DirectionImpedanceWrapper(task, gain_fraction * np.asarray(GAIN_MAX), Kd_ratio=kd_ratio)
+
+
+# ---------------------------------------------------------------- Algorithm 1, data collection
+@dataclass
+class Record:
+    """Transitions ``(s_t, a_t, s_{t+1})`` of one data collection, in time order (SI raw wrench)."""
+
+    obs: np.ndarray  # (n, 12) normalised state s_t (eq. 10)
+    obs_next: np.ndarray  # (n, 12) s_{t+1}
+    action: np.ndarray  # (n,) motion direction, index into AXES
+    behaviour_prob: np.ndarray  # (n,) probability of the action under the collecting policy
+    terminal: np.ndarray  # (n,) the episode ended at s_{t+1} (goal, unsafe or step cap)
+    success: np.ndarray  # (n,) the episode ended at s_{t+1} at the goal depth
+    unsafe: np.ndarray  # (n,) s_{t+1} was beyond the safe threshold
+    wrench_next: np.ndarray  # (n, 6) sensor wrench at s_{t+1} [N, N m]
+    depth_next: np.ndarray  # (n,) depth of the shallower peg tip at s_{t+1} [mm]
+    episode: np.ndarray  # (n,) episode number
+    seconds: float  # wall time of the collection [s]
+
+    @property
+    def n(self) -> int:
+        return int(self.action.size)
+
+    def hit(self, force_n: float) -> np.ndarray:
+        """The event 'the pegs hit the holes' at ``s_{t+1}``: measured |F| above ``force_n``."""
+        return np.linalg.norm(self.wrench_next[:, :3], axis=1) > force_n
+
+    def episodes(self) -> list[slice]:
+        """Index ranges of the episodes (the last one may be unfinished)."""
+        ends = np.nonzero(self.terminal)[0] + 1
+        starts = np.concatenate([[0], ends])
+        stops = np.concatenate([ends, [self.n]])
+        return [slice(int(a), int(b)) for a, b in zip(starts, stops) if b > a]
+
+
+def collect(env: DirectionImpedanceWrapper, policy, steps: int | None, *, seed: int,
+            fixed_pose: bool = False, finish_episode: bool = False, episodes: int | None = None) -> Record:
+    """Run ``policy`` (six probabilities over ``AXES``, state-independent as eqs. 19, 22, 23)
+    for ``steps`` steps, resetting at the goal depth, beyond the safe threshold or at the step
+    cap (Algorithm 1, lines 2-13).
+
+    ``seed`` seeds the env at the first reset and the action draws. ``fixed_pose`` starts
+    every episode without offset or tilt (Fig. 7's fixed initial pose). ``finish_episode``
+    keeps going after ``steps`` until the episode under way ends (held-out records, so that
+    every true return is complete). With ``episodes`` given instead of ``steps``, it runs
+    that many whole episodes.
+    """
+    if (steps is None) == (episodes is None):
+        raise ParameterError("give exactly one of steps and episodes")
+    p = np.asarray(policy, dtype=float)
+    if p.shape != (len(AXES),) or abs(p.sum() - 1.0) > 1e-9 or np.any(p < 0):
+        raise ParameterError(f"policy must be {len(AXES)} probabilities over {AXES}, got {policy!r}")
+    rng = np.random.default_rng([seed, 7])
+    options = {"offset_mm": (0.0, 0.0), "tilt_deg": (0.0, 0.0)} if fixed_pose else None
+    t0 = time.perf_counter()
+    obs, _ = env.reset(seed=seed, options=options)
+    rows: dict[str, list] = {k: [] for k in ("obs", "obs_next", "action", "behaviour_prob", "terminal",
+                                              "success", "unsafe", "wrench_next", "depth_next", "episode")}
+    episode, t = 0, 0
+    def more() -> bool:
+        if episodes is not None:
+            return episode < episodes
+        return t < steps or (finish_episode and bool(rows["terminal"]) and not rows["terminal"][-1])
+
+    while more():
+        a = int(rng.choice(len(AXES), p=p))
+        obs_next, _, term, trunc, info = env.step(a)
+        done = bool(term or trunc)
+        for k, v in (("obs", obs), ("obs_next", obs_next), ("action", a), ("behaviour_prob", p[a]),
+                     ("terminal", done), ("success", info["success"]), ("unsafe", info["unsafe"]),
+                     ("wrench_next", info["wrench"]), ("depth_next", info["depth_mm"]), ("episode", episode)):
+            rows[k].append(v)
+        t += 1
+        if done:
+            episode += 1
+            obs, _ = env.reset(options=options)
+        else:
+            obs = obs_next
+    arrays = {k: np.asarray(v) for k, v in rows.items()}
+    return Record(**arrays, seconds=time.perf_counter() - t0)
+
+
+# ---------------------------------------------------------------- the questions (eqs. 5, 20, 21)
+def questions(rec: Record, *, hit_force_n: float, gammas, force_gamma: float) -> dict[str, dict]:
+    """Cumulants ``C_{t+1}`` and continuations ``gamma_{t+1}`` of every GVF, per transition.
+
+    - ``hit/<ch>`` (Fig. 8, eq. 20): ``gamma = 0`` while the pegs hit the holes, 1 otherwise;
+      ``C = (1 - gamma) F^ch`` (normalised force): the force at the next hit.
+    - ``time/<gamma>`` (Fig. 9, eq. 21): ``C = 1`` while the pegs hit the holes, else 0, at a
+      constant ``gamma``: a discounted count of hit steps, at most ``1 / (1 - gamma)``.
+    - ``force/<ch>`` (Fig. 10): ``C = (1 - force_gamma) F^ch`` at a constant ``force_gamma``:
+      the force averaged over the next ``1 / (1 - force_gamma)`` steps.
+
+    Every episode end is a termination (``gamma = 0`` there, no cumulant beyond it): the
+    questions are about the episode under way. Returns ``{name: {"c": (n,), "g": (n,)}}``.
+    """
+    hit = rec.hit(hit_force_n)
+    f = rec.obs_next[:, 6:12].astype(float)
+    end = rec.terminal
+    out = {}
+    g_hit = np.where(end | hit, 0.0, 1.0)
+    for i, ch in enumerate(CHANNELS):
+        out[f"hit/{ch}"] = {"c": np.where(hit, f[:, i], 0.0), "g": g_hit}
+    for g in gammas:
+        out[f"time/{g:g}"] = {"c": hit.astype(float), "g": np.where(end, 0.0, g)}
+    for i, ch in enumerate(CHANNELS):
+        out[f"force/{ch}"] = {"c": (1.0 - force_gamma) * f[:, i], "g": np.where(end, 0.0, force_gamma)}
+    return out
+
+
+def make_coder(*, n_tilings: int, tile_bins: int, memory_size: int) -> TileCoder:
+    """Tile coding of the 12-D normalised state, one group per dimension: ``n_tilings`` 1-D
+    tilings of ``tile_bins`` tiles over [-1, 1], each dimension in its own block of
+    ``memory_size`` entries (hashed only if its tiles do not fit)."""
+    return TileCoder.per_dimension([-1.0] * 12, [1.0] * 12, tile_bins, n_tilings,
+                                   memory_size=memory_size, out_of_range="clip")
+
+
+def make_horde(coder: TileCoder, names: list[str], data: dict[str, dict], *, target=None,
+               alpha0: float, lam: float, suffix: str = "") -> Horde:
+    """One GVF per question name; its cumulant and continuation callables read the arrays of
+    ``data`` at the transition index ``t`` passed as ``obs``. ``target`` is the target policy
+    (None = on-policy)."""
+    gvfs = []
+    for name in names:
+        c, g = data[name]["c"], data[name]["g"]
+        gvfs.append(GVF(coder.n_features, name=name + suffix, alpha=alpha0 / coder.n_active, lam=lam,
+                        target=target,
+                        cumulant=lambda t, a, t2, c=c: float(c[t]),
+                        gamma=lambda t, a, t2, g=g: float(g[t])))
+    return Horde(gvfs)
+
+
+def learn_horde(horde: Horde, rec: Record, features: np.ndarray, features_next: np.ndarray,
+                passes: int = 1) -> np.ndarray:
+    """TD(λ) (eqs. 7-8) for every GVF of the horde over the record in time order (Algorithm 1,
+    lines 14-22); returns the TD errors ``(passes * n, len(horde))``. The traces start afresh
+    at each pass."""
+    deltas = []
+    for _ in range(passes):
+        horde.start_episode()
+        for t in range(rec.n):
+            deltas.append(horde.update(features[t], features_next[t], obs=t, action=int(rec.action[t]),
+                                       behaviour_prob=float(rec.behaviour_prob[t])))
+    return np.asarray(deltas)
+
+
+def returns_of(data: dict[str, dict], names: list[str]) -> np.ndarray:
+    """True returns ``G_t`` (eq. 5, by :func:`~peginhole.learn.gvf.true_returns`) of each
+    question along a record, shape ``(n, len(names))``."""
+    return np.stack([true_returns(data[n]["c"], data[n]["g"]) for n in names], axis=1)
+
+
+def rmse(pred: np.ndarray, truth: np.ndarray) -> np.ndarray:
+    """Root-mean-square error over the rows, per column."""
+    return np.sqrt(np.mean((np.asarray(pred) - np.asarray(truth)) ** 2, axis=0))
+
+
+def ft_spread(rec: Record) -> float:
+    """Across-episode spread of the F/T signals: the standard deviation over episodes of the
+    normalised wrench at equal step index (where at least two episodes have that step),
+    averaged over steps and the six channels (Fig. 7's measure)."""
+    eps = [rec.obs_next[s, 6:12] for s in rec.episodes()]
+    longest = max(len(e) for e in eps)
+    stds = []
+    for k in range(longest):
+        vals = np.array([e[k] for e in eps if len(e) > k])
+        if len(vals) >= 2:
+            stds.append(vals.std(axis=0, ddof=1).mean())
+    return float(np.mean(stds)) if stds else float("nan")
+
+
+def episode_summary(rec: Record) -> dict[str, float]:
+    """Episodes, their mean length, and the fractions that ended at the goal or unsafe."""
+    eps = rec.episodes()
+    finished = [s for s in eps if rec.terminal[s.stop - 1]]
+    return {"episodes": len(finished),
+            "mean_length": float(np.mean([s.stop - s.start for s in finished])) if finished else float("nan"),
+            "success": float(np.mean([rec.success[s.stop - 1] for s in finished])) if finished else float("nan"),
+            "unsafe": float(np.mean([rec.unsafe[s.stop - 1] for s in finished])) if finished else float("nan"),
+            "steps_per_s": rec.n / rec.seconds if rec.seconds > 0 else float("nan")}
+
+
+# ---------------------------------------------------------------- one seed
+def evaluate_seed(seed: int, env_kwargs: dict[str, Any], learn_kwargs: dict[str, Any], *, train_steps: int,
+                  test_steps: int, eval_steps: int, fig7_episodes: int, chamfers_mm) -> dict[str, Any]:
+    """Everything part 1 measures for one seed.
+
+    Records (each from its own seed stream): the behaviour policy's training record
+    (``train_steps``) and held-out records of ``test_steps`` under mu, pi1 and pi2; Fig. 7's
+    records of ``fig7_episodes`` episodes (fixed and random initial pose at each chamfer
+    size, and the other initial-pose noise setting at the main chamfer). GVFs learn from the training record only; errors are measured on the
+    last ``eval_steps`` steps of each held-out record against its true returns.
+    """
+    seed_everything(seed)
+    lk = dict(learn_kwargs)
+    gammas, force_gamma, hit_n = lk.pop("gammas"), lk.pop("force_gamma"), lk.pop("hit_force_n")
+    passes, alpha0, lam = lk.pop("passes"), lk.pop("alpha0"), lk.pop("lam")
+    coder = make_coder(**lk)
+    env = make_env(**env_kwargs)
+    try:
+        train = collect(env, BEHAVIOUR_POLICY, train_steps, seed=seed * 100 + 1)
+        tests = {k: collect(env, p, test_steps, seed=seed * 100 + 2 + i, finish_episode=True)
+                 for i, (k, p) in enumerate(POLICIES.items())}
+    finally:
+        env.close()
+    qkw = dict(hit_force_n=hit_n, gammas=gammas, force_gamma=force_gamma)
+    data = questions(train, **qkw)
+    x, x_next = coder.indices(train.obs), coder.indices(train.obs_next)
+    hit_names = [f"hit/{c}" for c in CHANNELS]
+    time_names = [f"time/{g:g}" for g in gammas]
+    force_names = [f"force/{c}" for c in CHANNELS]
+    on = make_horde(coder, hit_names + time_names + force_names, data, alpha0=alpha0, lam=lam)
+    off = {k: make_horde(coder, force_names, data, target=POLICIES[k], alpha0=alpha0, lam=lam, suffix=f"@{k}")
+           for k in ("pi1", "pi2")}
+    t0 = time.perf_counter()
+    td_on = learn_horde(on, train, x, x_next, passes)
+    td_off = {k: learn_horde(h, train, x, x_next, passes) for k, h in off.items()}
+    learn_seconds = time.perf_counter() - t0
+
+    out: dict[str, Any] = {"seed": seed, "learn_seconds": learn_seconds,
+                           "train_summary": episode_summary(train),
+                           "test_summary": {k: episode_summary(r) for k, r in tests.items()},
+                           "max_abs_w": {"on": float(np.abs(on.weights).max()),
+                                         **{k: float(np.abs(h.weights).max()) for k, h in off.items()}},
+                           "td_rms": {"on": float(np.sqrt(np.mean(td_on[-200:] ** 2))),
+                                      **{k: float(np.sqrt(np.mean(v[-200:] ** 2))) for k, v in td_off.items()}}}
+    # held-out: learned predictions against true returns
+    curves = {}
+    mu_rec = tests["mu"]
+    qmu = questions(mu_rec, **qkw)
+    pred_mu = on.predict(coder.indices(mu_rec.obs))  # (n, n_questions) in the horde's order
+    names_on = list(on.names)
+    truth_mu = returns_of(qmu, names_on)
+    w = slice(mu_rec.n - eval_steps, mu_rec.n)
+    err = rmse(pred_mu[w], truth_mu[w])
+    err_all = rmse(pred_mu, truth_mu)
+    idx = {n: i for i, n in enumerate(names_on)}
+    out["fig8_rmse"] = np.array([err[idx[n]] for n in hit_names])
+    out["fig8_rmse_all"] = np.array([err_all[idx[n]] for n in hit_names])
+    out["fig9_rmse"] = np.array([err[idx[n]] for n in time_names])
+    out["fig9_nrmse"] = out["fig9_rmse"] * (1.0 - np.asarray(gammas))
+    out["force_mu_rmse"] = np.array([err[idx[n]] for n in force_names])
+    curves["mu"] = {"pred": pred_mu[w], "true": truth_mu[w], "names": names_on,
+                    "hit": mu_rec.hit(hit_n)[w], "depth": mu_rec.depth_next[w]}
+    for k in ("pi1", "pi2"):
+        rec = tests[k]
+        q = questions(rec, **qkw)
+        pred = off[k].predict(coder.indices(rec.obs))
+        truth = returns_of(q, force_names)
+        wk = slice(rec.n - eval_steps, rec.n)
+        out[f"fig10_rmse_{k}"] = rmse(pred[wk], truth[wk])
+        # the on-policy (mu) force GVFs on the same states: what ignoring the target costs
+        out[f"fig10_rmse_{k}_mu_gvf"] = rmse(on.predict(coder.indices(rec.obs))[wk][:, [idx[n] for n in force_names]],
+                                             truth[wk])
+        curves[k] = {"pred": pred[wk], "true": truth[wk], "names": force_names}
+    out["curves"] = curves
+    # Fig. 7: F/T signals from fixed and random initial poses
+    fig7 = {}
+    for j, ch in enumerate(chamfers_mm):
+        for pose_name, fixed in (("fixed", True), ("random", False)):
+            e = make_env(**{**env_kwargs, "chamfer_mm": ch})
+            try:
+                fig7[(ch, pose_name)] = collect(e, BEHAVIOUR_POLICY, None, episodes=fig7_episodes,
+                                                seed=seed * 100 + 10 + 2 * j + fixed, fixed_pose=fixed)
+            finally:
+                e.close()
+    other = "code" if env_kwargs.get("init_pose", "paper") == "paper" else "paper"
+    e = make_env(**{**env_kwargs, "init_pose": other})
+    try:
+        fig7[(env_kwargs["chamfer_mm"], other)] = collect(e, BEHAVIOUR_POLICY, None, episodes=fig7_episodes,
+                                                          seed=seed * 100 + 30)
+    finally:
+        e.close()
+    out["fig7_spread"] = {f"{ch:g}/{p}": ft_spread(r) for (ch, p), r in fig7.items()}
+    out["fig7_traces"] = {f"{ch:g}/{p}": [r.obs_next[s, 6:12] for s in r.episodes()] for (ch, p), r in fig7.items()}
+    out["fig7_summary"] = {f"{ch:g}/{p}": episode_summary(r) for (ch, p), r in fig7.items()}
+    out["train_traces"] = [train.obs_next[s, 6:12] for s in train.episodes()]
+    return out
+
+
+def mean_ci(values) -> tuple[float, float]:
+    """Mean and the half-width of its 95% Student-t interval (nan for one value)."""
+    from scipy import stats
+
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return float(v.mean()), float("nan")
+    return float(v.mean()), float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / np.sqrt(v.size))
