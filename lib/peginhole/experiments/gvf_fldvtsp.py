@@ -14,8 +14,10 @@ wires them into Algorithm 1 and the paper's Figs. 7-10:
 - :func:`questions` turns a record into cumulants and continuations (eqs. 20, 21, and the
   force at a time scale) and :func:`make_horde` builds the GVFs that ask them;
 - :func:`learn_horde` runs TD(λ) over a record in time order (lines 14-22);
-- :func:`evaluate_seed` does all of it for one seed, with held-out records for the true
-  returns, and returns the errors the claims need.
+- :func:`collect_seed` gathers one seed's records (training, held-out, Fig. 7), the
+  expensive part; :func:`learn_and_evaluate` learns from the training record and measures
+  every error against the true returns of the held-out records; :func:`fig7_measures`
+  reads Fig. 7 off the records.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from peginhole.envs.dual_peg import (INIT_POSES, DirectionImpedanceWrapper, Dual
                                      make_dual_peg_env)
 from peginhole.learn.fls_gains import GAIN_MAX
 from peginhole.learn.gvf import (BEHAVIOUR_POLICY, GVF, TARGET_POLICY_1, TARGET_POLICY_2, Horde,
-                                 true_returns)
+                                 scaled_cumulant, true_returns)
 from peginhole.learn.tiles import TileCoder
 from peginhole.seeding import seed_everything
 
@@ -235,9 +237,9 @@ def questions(rec: Record, *, hit_force_n: float, gammas, force_gamma: float) ->
     f = rec.obs_next[:, 6:12].astype(float)
     end = rec.terminal
     out = {}
-    g_hit = np.where(end | hit, 0.0, 1.0)
+    g_event = np.where(hit, 0.0, 1.0)  # eq. 20's gamma: 0 when the pegs hit the holes
     for i, ch in enumerate(CHANNELS):
-        out[f"hit/{ch}"] = {"c": np.where(hit, f[:, i], 0.0), "g": g_hit}
+        out[f"hit/{ch}"] = {"c": scaled_cumulant(f[:, i], g_event), "g": np.where(end, 0.0, g_event)}
     for g in gammas:
         out[f"time/{g:g}"] = {"c": hit.astype(float), "g": np.where(end, 0.0, g)}
     for i, ch in enumerate(CHANNELS):
@@ -319,21 +321,17 @@ def episode_summary(rec: Record) -> dict[str, float]:
 
 
 # ---------------------------------------------------------------- one seed
-def evaluate_seed(seed: int, env_kwargs: dict[str, Any], learn_kwargs: dict[str, Any], *, train_steps: int,
-                  test_steps: int, eval_steps: int, fig7_episodes: int, chamfers_mm) -> dict[str, Any]:
-    """Everything part 1 measures for one seed.
+def collect_seed(seed: int, env_kwargs: dict[str, Any], *, train_steps: int, test_steps: int, fig7_episodes: int,
+                 chamfers_mm) -> dict[str, Any]:
+    """Every record of one seed (each action stream and env from its own seed).
 
-    Records (each from its own seed stream): the behaviour policy's training record
-    (``train_steps``) and held-out records of ``test_steps`` under mu, pi1 and pi2; Fig. 7's
-    records of ``fig7_episodes`` episodes (fixed and random initial pose at each chamfer
-    size, and the other initial-pose noise setting at the main chamfer). GVFs learn from the training record only; errors are measured on the
-    last ``eval_steps`` steps of each held-out record against its true returns.
+    ``train``: the behaviour policy's training record (``train_steps``); ``tests``: held-out
+    records of ``test_steps`` under mu, pi1 and pi2, each completed to the end of its last
+    episode; ``fig7``: records of ``fig7_episodes`` episodes with a fixed and a random initial
+    pose at each chamfer size, and with the other initial-pose noise setting at the main
+    chamfer, keyed ``"<chamfer mm>/<fixed|random|code|paper>"``.
     """
     seed_everything(seed)
-    lk = dict(learn_kwargs)
-    gammas, force_gamma, hit_n = lk.pop("gammas"), lk.pop("force_gamma"), lk.pop("hit_force_n")
-    passes, alpha0, lam = lk.pop("passes"), lk.pop("alpha0"), lk.pop("lam")
-    coder = make_coder(**lk)
     env = make_env(**env_kwargs)
     try:
         train = collect(env, BEHAVIOUR_POLICY, train_steps, seed=seed * 100 + 1)
@@ -341,86 +339,111 @@ def evaluate_seed(seed: int, env_kwargs: dict[str, Any], learn_kwargs: dict[str,
                  for i, (k, p) in enumerate(POLICIES.items())}
     finally:
         env.close()
+    fig7 = {}
+    for j, ch in enumerate(chamfers_mm):
+        for pose_name, fixed in (("fixed", True), ("random", False)):
+            e = make_env(**{**env_kwargs, "chamfer_mm": ch})
+            try:
+                fig7[f"{ch:g}/{pose_name}"] = collect(e, BEHAVIOUR_POLICY, None, episodes=fig7_episodes,
+                                                      seed=seed * 100 + 10 + 2 * j + fixed, fixed_pose=fixed)
+            finally:
+                e.close()
+    other = "code" if env_kwargs.get("init_pose", "paper") == "paper" else "paper"
+    e = make_env(**{**env_kwargs, "init_pose": other})
+    try:
+        fig7[f"{env_kwargs['chamfer_mm']:g}/{other}"] = collect(e, BEHAVIOUR_POLICY, None, episodes=fig7_episodes,
+                                                               seed=seed * 100 + 30)
+    finally:
+        e.close()
+    return {"seed": seed, "train": train, "tests": tests, "fig7": fig7}
+
+
+def fig7_measures(records: dict[str, Any]) -> dict[str, Any]:
+    """Fig. 7 of one seed: the F/T spread of each record, the episodes' normalised wrench
+    traces, and the records' episode summaries."""
+    fig7 = records["fig7"]
+    return {"spread": {k: ft_spread(r) for k, r in fig7.items()},
+            "traces": {k: [r.obs_next[s, 6:12] for s in r.episodes()] for k, r in fig7.items()},
+            "summary": {k: episode_summary(r) for k, r in fig7.items()}}
+
+
+def learn_and_evaluate(records: dict[str, Any], learn_kwargs: dict[str, Any], *, eval_steps: int) -> dict[str, Any]:
+    """Algorithm 1's learning on one seed's training record, then every error part 1
+    reports, measured on the last ``eval_steps`` steps of each held-out record against its
+    true returns (eq. 5).
+
+    On-policy GVFs (mu): ``hit/<ch>`` (Fig. 8), ``time/<gamma>`` (Fig. 9), ``force/<ch>`` (the
+    mu version of Fig. 10's question) and ``unit/0.96`` (a constant unit cumulant at
+    gamma = 0.96, never terminated: its answer is 25 everywhere, a positive control of the
+    learner and the features). Off-policy GVFs: ``force/<ch>`` under pi1 and pi2 (Fig. 10).
+    """
+    lk = dict(learn_kwargs)
+    gammas, force_gamma, hit_n = lk.pop("gammas"), lk.pop("force_gamma"), lk.pop("hit_force_n")
+    passes, alpha0, lam = lk.pop("passes"), lk.pop("alpha0"), lk.pop("lam")
+    coder = make_coder(**lk)
+    train, tests = records["train"], records["tests"]
     qkw = dict(hit_force_n=hit_n, gammas=gammas, force_gamma=force_gamma)
-    data = questions(train, **qkw)
+
+    def with_unit(q: dict[str, dict], n: int) -> dict[str, dict]:
+        q["unit/0.96"] = {"c": np.ones(n), "g": np.full(n, 0.96)}
+        return q
+
+    data = with_unit(questions(train, **qkw), train.n)
     x, x_next = coder.indices(train.obs), coder.indices(train.obs_next)
     hit_names = [f"hit/{c}" for c in CHANNELS]
     time_names = [f"time/{g:g}" for g in gammas]
     force_names = [f"force/{c}" for c in CHANNELS]
-    on = make_horde(coder, hit_names + time_names + force_names, data, alpha0=alpha0, lam=lam)
+    on = make_horde(coder, hit_names + time_names + force_names + ["unit/0.96"], data, alpha0=alpha0, lam=lam)
     off = {k: make_horde(coder, force_names, data, target=POLICIES[k], alpha0=alpha0, lam=lam, suffix=f"@{k}")
            for k in ("pi1", "pi2")}
     t0 = time.perf_counter()
     td_on = learn_horde(on, train, x, x_next, passes)
     td_off = {k: learn_horde(h, train, x, x_next, passes) for k, h in off.items()}
-    learn_seconds = time.perf_counter() - t0
-
-    out: dict[str, Any] = {"seed": seed, "learn_seconds": learn_seconds,
+    out: dict[str, Any] = {"seed": records["seed"], "learn_seconds": time.perf_counter() - t0,
                            "train_summary": episode_summary(train),
                            "test_summary": {k: episode_summary(r) for k, r in tests.items()},
                            "max_abs_w": {"on": float(np.abs(on.weights).max()),
                                          **{k: float(np.abs(h.weights).max()) for k, h in off.items()}},
                            "td_rms": {"on": float(np.sqrt(np.mean(td_on[-200:] ** 2))),
                                       **{k: float(np.sqrt(np.mean(v[-200:] ** 2))) for k, v in td_off.items()}}}
-    # held-out: learned predictions against true returns
     curves = {}
     mu_rec = tests["mu"]
-    qmu = questions(mu_rec, **qkw)
-    pred_mu = on.predict(coder.indices(mu_rec.obs))  # (n, n_questions) in the horde's order
+    qmu = with_unit(questions(mu_rec, **qkw), mu_rec.n)
+    xs_mu = coder.indices(mu_rec.obs)
+    pred_mu = on.predict(xs_mu)  # (n, n_questions) in the horde's order
     names_on = list(on.names)
-    truth_mu = returns_of(qmu, names_on)
+    truth_mu = returns_of(qmu, names_on[:-1])
+    truth_mu = np.column_stack([truth_mu, np.full(mu_rec.n, 1.0 / (1.0 - 0.96))])  # unit/0.96: 25 everywhere
     w = slice(mu_rec.n - eval_steps, mu_rec.n)
-    err = rmse(pred_mu[w], truth_mu[w])
-    err_all = rmse(pred_mu, truth_mu)
+    err, err_all = rmse(pred_mu[w], truth_mu[w]), rmse(pred_mu, truth_mu)
     idx = {n: i for i, n in enumerate(names_on)}
     out["fig8_rmse"] = np.array([err[idx[n]] for n in hit_names])
     out["fig8_rmse_all"] = np.array([err_all[idx[n]] for n in hit_names])
     out["fig9_rmse"] = np.array([err[idx[n]] for n in time_names])
     out["fig9_nrmse"] = out["fig9_rmse"] * (1.0 - np.asarray(gammas))
+    out["fig9_rmse_all"] = np.array([err_all[idx[n]] for n in time_names])
+    out["fig9_true_std"] = np.array([truth_mu[w, idx[n]].std() for n in time_names])
     out["force_mu_rmse"] = np.array([err[idx[n]] for n in force_names])
+    out["unit_mean"] = float(pred_mu[:, idx["unit/0.96"]].mean())
+    out["unit_rmse"] = float(err_all[idx["unit/0.96"]])
     curves["mu"] = {"pred": pred_mu[w], "true": truth_mu[w], "names": names_on,
                     "hit": mu_rec.hit(hit_n)[w], "depth": mu_rec.depth_next[w]}
     for k in ("pi1", "pi2"):
         rec = tests[k]
         q = questions(rec, **qkw)
-        pred = off[k].predict(coder.indices(rec.obs))
+        xs = coder.indices(rec.obs)
+        pred = off[k].predict(xs)
         truth = returns_of(q, force_names)
         wk = slice(rec.n - eval_steps, rec.n)
         out[f"fig10_rmse_{k}"] = rmse(pred[wk], truth[wk])
-        # the on-policy (mu) force GVFs on the same states: what ignoring the target costs
-        out[f"fig10_rmse_{k}_mu_gvf"] = rmse(on.predict(coder.indices(rec.obs))[wk][:, [idx[n] for n in force_names]],
-                                             truth[wk])
+        # the on-policy (mu) GVFs of the same question on the same states: what ignoring the target costs
+        out[f"fig10_rmse_{k}_mu_gvf"] = rmse(on.predict(xs)[wk][:, [idx[n] for n in force_names]], truth[wk])
         curves[k] = {"pred": pred[wk], "true": truth[wk], "names": force_names}
     out["curves"] = curves
-    # Fig. 7: F/T signals from fixed and random initial poses
-    fig7 = {}
-    for j, ch in enumerate(chamfers_mm):
-        for pose_name, fixed in (("fixed", True), ("random", False)):
-            e = make_env(**{**env_kwargs, "chamfer_mm": ch})
-            try:
-                fig7[(ch, pose_name)] = collect(e, BEHAVIOUR_POLICY, None, episodes=fig7_episodes,
-                                                seed=seed * 100 + 10 + 2 * j + fixed, fixed_pose=fixed)
-            finally:
-                e.close()
-    other = "code" if env_kwargs.get("init_pose", "paper") == "paper" else "paper"
-    e = make_env(**{**env_kwargs, "init_pose": other})
-    try:
-        fig7[(env_kwargs["chamfer_mm"], other)] = collect(e, BEHAVIOUR_POLICY, None, episodes=fig7_episodes,
-                                                          seed=seed * 100 + 30)
-    finally:
-        e.close()
-    out["fig7_spread"] = {f"{ch:g}/{p}": ft_spread(r) for (ch, p), r in fig7.items()}
-    out["fig7_traces"] = {f"{ch:g}/{p}": [r.obs_next[s, 6:12] for s in r.episodes()] for (ch, p), r in fig7.items()}
-    out["fig7_summary"] = {f"{ch:g}/{p}": episode_summary(r) for (ch, p), r in fig7.items()}
-    out["train_traces"] = [train.obs_next[s, 6:12] for s in train.episodes()]
     return out
 
 
-def mean_ci(values) -> tuple[float, float]:
-    """Mean and the half-width of its 95% Student-t interval (nan for one value)."""
-    from scipy import stats
-
-    v = np.asarray(values, dtype=float)
-    if v.size < 2:
-        return float(v.mean()), float("nan")
-    return float(v.mean()), float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / np.sqrt(v.size))
+def evaluate_seed(seed: int, records: dict[int, dict[str, Any]], learn_kwargs: dict[str, Any], *,
+                  eval_steps: int) -> dict[str, Any]:
+    """:func:`learn_and_evaluate` on ``records[seed]`` (for ``Run.map_seeds``)."""
+    return learn_and_evaluate(records[seed], learn_kwargs, eval_steps=eval_steps)
