@@ -89,3 +89,21 @@ def test_config_checks():
         Config.create(chamfer_mm=0.7)
     cfg = Config.create(quick=True)
     assert cfg.seeds == 2 and cfg.chamfers_mm == [1.0]
+
+
+def test_prediction_gains_feed_the_horde_answers_through_the_fuzzy_map():
+    from peginhole.experiments.gvf_fldvtsp import CHANNELS, make_coder, prediction_gains
+    from peginhole.learn.fls_gains import FuzzyGainMap
+
+    coder = make_coder(n_tilings=2, tile_bins=2, memory_size=64)
+    rec = _record([0.0, 20.0, 40.0] * 2, [0, 0, 1] * 2)
+    q = questions(rec, hit_force_n=5.0, gammas=[0.5], force_gamma=0.5)
+    names = [f"force/{c}" for c in CHANNELS]
+    horde = make_horde(coder, names, q, alpha0=0.5, lam=0.0)
+    for gvf in horde:
+        gvf.w[:] = 0.0
+    horde["force/Fx"].w[:] = 0.9 / coder.n_active  # V_Fx = 0.9 everywhere, the rest 0
+    fls = FuzzyGainMap()
+    k = prediction_gains(horde, coder, names, fls)(np.zeros(12))
+    np.testing.assert_allclose(k, fls(np.array([0.9, 0, 0, 0, 0, 0])))
+    assert k[0] > 0.005  # K_p^x grows with |V_Fx| (row PB of the table at V_My = ZE: H)

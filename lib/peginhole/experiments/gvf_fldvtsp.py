@@ -447,3 +447,23 @@ def evaluate_seed(seed: int, records: dict[int, dict[str, Any]], learn_kwargs: d
                   eval_steps: int) -> dict[str, Any]:
     """:func:`learn_and_evaluate` on ``records[seed]`` (for ``Run.map_seeds``)."""
     return learn_and_evaluate(records[seed], learn_kwargs, eval_steps=eval_steps)
+
+
+def prediction_gains(horde: Horde, coder: TileCoder, names: list[str], fls) -> Any:
+    """``obs -> K_p``: the FLDVTSP gain schedule of Algorithm 2, line 7, ``K_p = FLS(s_t, ϖ)``.
+
+    The six GVFs ``names`` of ``horde`` (order Fx, Fy, Fz, Mx, My, Mz; answers on the
+    normalised force scale, e.g. the ``force/<ch>`` questions) predict the wrench at ``obs``;
+    the predictions, clipped to [-1, 1], go through the fuzzy gain map ``fls``
+    (:class:`~peginhole.learn.fls_gains.FuzzyGainMap`). Pass the result as ``Kp`` of
+    :class:`~peginhole.envs.dual_peg.DirectionImpedanceWrapper`.
+    """
+    cols = [horde.names.index(n) for n in names]
+    if len(cols) != 6:
+        raise ParameterError(f"names must list six GVFs of the horde (Fx..Mz), got {names!r}")
+
+    def gains(obs: np.ndarray) -> np.ndarray:
+        pred = horde.predict(coder.indices(np.asarray(obs, dtype=float)))[..., cols]
+        return fls(np.clip(pred, -1.0, 1.0))
+
+    return gains

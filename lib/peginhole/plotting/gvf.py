@@ -121,6 +121,7 @@ def gain_surfaces(maps: Mapping[str, object], inputs: Mapping[str, tuple[str, st
             ax.set_ylabel(f"V_{b}", fontsize=8)
             ax.set_title(f"K_p^{axis} [{name}]", fontsize=8)
             ax.tick_params(labelsize=7)
+            ax.grid(False)
             cb = fig.colorbar(im, ax=ax, fraction=0.046, pad=0.03)
             cb.ax.tick_params(labelsize=6)
     fig.suptitle("Fig. 5 / Table I: gain surfaces of the six fuzzy inferences (rules of the authors' code)")
