@@ -120,6 +120,9 @@ def test_bad_input_raises_one_line_errors():
     env.reset(seed=0)
     with pytest.raises(ParameterError, match="action = 6"):
         env.step(6)
+    with pytest.raises(ParameterError, match="must be an integer"):
+        env.step(1.0)
+    env.step(np.array([2]))  # a one-element integer array, as vectorised agents pass it
     with pytest.raises(ParameterError, match="command u"):
         env.env.step_command([0.0] * 5)
     with pytest.raises(ParameterError, match="Kp must be 6"):

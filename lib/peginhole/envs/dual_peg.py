@@ -294,9 +294,11 @@ class DirectionImpedanceWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         return np.array(kp, dtype=float)
 
     def step(self, action):
-        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)) \
-                or not 0 <= int(action) < len(AXES):
+        a = np.asarray(action)
+        if a.size != 1 or a.dtype == bool or not np.issubdtype(a.dtype, np.integer) \
+                or not 0 <= int(a.reshape(())) < len(AXES):
             raise ParameterError(f"action = {action!r} must be an integer in [0, {len(AXES) - 1}]")
+        action = int(a.reshape(()))
         kp = self.gains()
         ue = self.env.expert_command(kp, self.Kd_ratio * kp)
         u = np.zeros(6)
