@@ -26,13 +26,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
-import pybullet_data
-from pybullet_utils import bullet_client
 
 from peginhole.config import ParameterError
 from peginhole.sim import geometry as geo
 from peginhole.sim import units
+from peginhole.sim.bullet import connect_direct, pb, pybullet_data
 from peginhole.sim.ft_sensor import FTSensorModel, FTSensorSpec
 
 PANDA_URDF = Path(pybullet_data.getDataPath()) / "franka_panda" / "panda.urdf"
@@ -79,7 +77,7 @@ class SimSpec:
 
 # ---------------------------------------------------------------------------- kinematics
 
-def _cross(a, b) -> np.ndarray:
+def cross(a, b) -> np.ndarray:
     """3-vector cross product (numpy's ``cross`` costs ~30x more on one pair)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
@@ -344,7 +342,7 @@ class InsertionSim:
         plate, self.plate_half_x, self.plate_half_y = geo.plate_urdf(geometry, tmp)
         (tmp / "plate.urdf").write_text(plate)
 
-        self.bc = bullet_client.BulletClient(connection_mode=pb.DIRECT)
+        self.bc = connect_direct()
         bc = self.bc
         # the calls of the per-step hot path, bound once (BulletClient builds a partial per call)
         cid = bc._client
@@ -442,7 +440,7 @@ class InsertionSim:
         z = R[:, 2]
         W = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])
         f_ext = -f_flange - W
-        m_ext = -m_com - _cross(z * self.tool_body_com_z, f_flange) - _cross(z * self.tool_com_z, W)
+        m_ext = -m_com - cross(z * self.tool_body_com_z, f_flange) - cross(z * self.tool_com_z, W)
         return np.concatenate([f_ext, m_ext])
 
     def contacts(self) -> list[tuple]:
