@@ -162,6 +162,7 @@ class DualPegTask(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self._hi = -self._lo
         self._hi[2] = z_hi
         self.max_steps = inner.max_steps
+        self._hole = inner.sim.hole_centres().mean(axis=0)  # [m] mid top centre of the two holes
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = spaces.Box(-1.0, 1.0, (12,), np.float32)
         self._e = self._e_prev = np.zeros(6)
@@ -178,8 +179,7 @@ class DualPegTask(gym.Wrapper, gym.utils.RecordConstructorArgs):
         return np.clip(2.0 * (raw - self._lo) / (self._hi - self._lo) - 1.0, -1.0, 1.0)
 
     def _state(self, info: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-        inner = self.env.unwrapped
-        raw = np.concatenate([info["tcp_pos_m"] - inner._hole, info["tilt_rad"], info["wrench"]])
+        raw = np.concatenate([info["tcp_pos_m"] - self._hole, info["tilt_rad"], info["wrench"]])
         return raw, self.normalise(raw).astype(np.float32)
 
     # ------------------------------------------------------------------ eq. (12)
