@@ -107,3 +107,19 @@ def test_prediction_gains_feed_the_horde_answers_through_the_fuzzy_map():
     k = prediction_gains(horde, coder, names, fls)(np.zeros(12))
     np.testing.assert_allclose(k, fls(np.array([0.9, 0, 0, 0, 0, 0])))
     assert k[0] > 0.005  # K_p^x grows with |V_Fx| (row PB of the table at V_My = ZE: H)
+
+
+def test_collect_seed_returns_every_record_with_its_budget():
+    from peginhole.experiments.gvf_fldvtsp import collect_seed, fig7_measures
+
+    cfg = Config.create(quick=True)
+    recs = collect_seed(0, cfg.env_kwargs(), train_steps=12, test_steps=5, fig7_episodes=2, chamfers_mm=[1.0])
+    assert recs["train"].n == 12 and recs["fixed"].n == 12
+    assert {k: r.terminal[-1] for k, r in recs["tests"].items()} == {"mu": True, "pi1": True, "pi2": True}
+    assert all(r.n >= 5 for r in recs["tests"].values())  # completed to the end of the episode
+    assert set(recs["fig7"]) == {"1/fixed", "1/random", "1/code"}
+    assert all(int(r.terminal.sum()) == 2 for r in recs["fig7"].values())
+    # the fixed pose starts without offset or tilt (state entries 0-1: / 1 mm, 3-4: / 1 deg)
+    assert np.abs(recs["fixed"].obs[0, [0, 1, 3, 4]]).max() < 0.02
+    m = fig7_measures(recs)
+    assert set(m["main"]) == {"random", "fixed"} and set(m["spread"]) == set(recs["fig7"])

@@ -327,7 +327,8 @@ def collect_seed(seed: int, env_kwargs: dict[str, Any], *, train_steps: int, tes
 
     ``train``: the behaviour policy's training record (``train_steps``); ``tests``: held-out
     records of ``test_steps`` under mu, pi1 and pi2, each completed to the end of its last
-    episode; ``fig7``: records of ``fig7_episodes`` episodes with a fixed and a random initial
+    episode; ``fixed``: a behaviour record of ``train_steps`` from the fixed initial pose (no
+    offset, no tilt), Fig. 7's counterpart of ``train``; ``fig7``: shorter records of ``fig7_episodes`` episodes with a fixed and a random initial
     pose at each chamfer size, and with the other initial-pose noise setting at the main
     chamfer, keyed ``"<chamfer mm>/<fixed|random|code|paper>"``.
     """
@@ -337,15 +338,16 @@ def collect_seed(seed: int, env_kwargs: dict[str, Any], *, train_steps: int, tes
         train = collect(env, BEHAVIOUR_POLICY, train_steps, seed=seed * 100 + 1)
         tests = {k: collect(env, p, test_steps, seed=seed * 100 + 2 + i, finish_episode=True)
                  for i, (k, p) in enumerate(POLICIES.items())}
+        fixed = collect(env, BEHAVIOUR_POLICY, train_steps, seed=seed * 100 + 5, fixed_pose=True)
     finally:
         env.close()
     fig7 = {}
     for j, ch in enumerate(chamfers_mm):
-        for pose_name, fixed in (("fixed", True), ("random", False)):
+        for pose_name, is_fixed in (("fixed", True), ("random", False)):
             e = make_env(**{**env_kwargs, "chamfer_mm": ch})
             try:
                 fig7[f"{ch:g}/{pose_name}"] = collect(e, BEHAVIOUR_POLICY, None, episodes=fig7_episodes,
-                                                      seed=seed * 100 + 10 + 2 * j + fixed, fixed_pose=fixed)
+                                                      seed=seed * 100 + 10 + 2 * j + is_fixed, fixed_pose=is_fixed)
             finally:
                 e.close()
     other = "code" if env_kwargs.get("init_pose", "paper") == "paper" else "paper"
@@ -355,14 +357,19 @@ def collect_seed(seed: int, env_kwargs: dict[str, Any], *, train_steps: int, tes
                                                                seed=seed * 100 + 30)
     finally:
         e.close()
-    return {"seed": seed, "train": train, "tests": tests, "fig7": fig7}
+    return {"seed": seed, "train": train, "tests": tests, "fixed": fixed, "fig7": fig7}
 
 
 def fig7_measures(records: dict[str, Any]) -> dict[str, Any]:
-    """Fig. 7 of one seed: the F/T spread of each record, the episodes' normalised wrench
-    traces, and the records' episode summaries."""
+    """Fig. 7 of one seed: the F/T spread of the training record (random initial pose) and of
+    its fixed-pose counterpart (``main``), and of each shorter record; the episodes' normalised
+    wrench traces, and the records' episode summaries."""
     fig7 = records["fig7"]
-    return {"spread": {k: ft_spread(r) for k, r in fig7.items()},
+    return {"main": {"random": ft_spread(records["train"]), "fixed": ft_spread(records["fixed"])},
+            "main_traces": {"random": [records["train"].obs_next[s, 6:12] for s in records["train"].episodes()],
+                            "fixed": [records["fixed"].obs_next[s, 6:12] for s in records["fixed"].episodes()]},
+            "main_summary": {"random": episode_summary(records["train"]), "fixed": episode_summary(records["fixed"])},
+            "spread": {k: ft_spread(r) for k, r in fig7.items()},
             "traces": {k: [r.obs_next[s, 6:12] for s in r.episodes()] for k, r in fig7.items()},
             "summary": {k: episode_summary(r) for k, r in fig7.items()}}
 
