@@ -78,3 +78,14 @@ def test_same_parameters_and_seeds_give_identical_claims(quick_build, tmp_path):
     first = (quick_build / "results" / "claims.json").read_bytes()
     second = (tmp_path / "results" / "claims.json").read_bytes()
     assert first == second
+
+
+def test_notebook_03_records_every_claim_of_its_part_1(quick_build):
+    """Figs. 7-10 and Section IV-B's time scale: each claim has a measurement from the quick run."""
+    merged = json.loads((quick_build / "results" / "claims.json").read_text())
+    part1 = ["p2.fig7.random_pose_complicates_forces", "p2.fig8.hit_force_prediction_error",
+             "p2.sec4b.time_scale_gamma096", "p2.fig9.small_gamma_more_accurate",
+             "p2.fig10.offpolicy_prediction_error_pi1", "p2.fig10.error_grows_far_target"]
+    for cid in part1:
+        assert merged["claims"][cid]["n"] >= 2, cid  # the quick budget runs two seeds
+    assert abs(merged["claims"]["p2.sec4b.time_scale_gamma096"]["mean"] - 25.0) < 1e-6
