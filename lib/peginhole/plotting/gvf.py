@@ -75,7 +75,7 @@ def errors_over_seeds(labels: Sequence[str], values: Sequence[Sequence[float]], 
     if threshold is not None:
         ax.axhline(threshold, color="r", ls="--", lw=1, label=f"ledger threshold {threshold:g}")
         ax.legend(frameon=False, fontsize=8)
-    ax.set_xticks(x, labels)
+    ax.set_xticks(x, labels, fontsize=8, rotation=15 if max(len(t) for t in labels) > 8 else 0)
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
     if fig is not None:
@@ -85,7 +85,7 @@ def errors_over_seeds(labels: Sequence[str], values: Sequence[Sequence[float]], 
 
 def error_vs_gamma(gammas: Sequence[float], nrmse: np.ndarray, *, title: str = "Fig. 9: accuracy vs discount"):
     """Normalised RMSE (seeds × gammas) against the discount rate, mean with 95% CI, thin
-    lines per seed; the top axis shows the time scale 1/(1 - gamma)."""
+    lines per seed; each point is labelled with its time scale T = 1/(1 - gamma)."""
     fig, ax = plt.subplots(figsize=(5, 3.3))
     g = np.asarray(gammas, dtype=float)
     for row in np.atleast_2d(nrmse):
@@ -94,9 +94,8 @@ def error_vs_gamma(gammas: Sequence[float], nrmse: np.ndarray, *, title: str = "
     ax.errorbar(g, m, yerr=h, marker="o", capsize=3, color="tab:blue", label="mean of seeds, 95% CI")
     ax.set_xlabel("discount rate gamma")
     ax.set_ylabel("RMSE × (1 − gamma)")
-    top = ax.secondary_xaxis("top", functions=(lambda x: 1 / np.maximum(1 - x, 1e-3),
-                                               lambda T: 1 - 1 / np.maximum(T, 1e-3)))
-    top.set_xlabel("time scale 1/(1 − gamma) [steps]", fontsize=8)
+    for gi, mi in zip(g, m):
+        ax.annotate(f"T = {1 / (1 - gi):.3g}", (gi, mi), textcoords="offset points", xytext=(4, 6), fontsize=7)
     ax.legend(frameon=False, fontsize=8)
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
