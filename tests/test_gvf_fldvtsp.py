@@ -117,7 +117,7 @@ def test_collect_seed_returns_every_record_with_its_budget():
     assert recs["train"].n == 12 and recs["fixed"].n == 12
     assert {k: r.terminal[-1] for k, r in recs["tests"].items()} == {"mu": True, "pi1": True, "pi2": True}
     assert all(r.n >= 5 for r in recs["tests"].values())  # completed to the end of the episode
-    assert set(recs["fig7"]) == {"1/fixed", "1/random", "1/code"}
+    assert set(recs["fig7"]) == {"1/code"}  # the main chamfer is compared on the long records
     assert all(int(r.terminal.sum()) == 2 for r in recs["fig7"].values())
     # the fixed pose starts without offset or tilt (state entries 0-1: / 1 mm, 3-4: / 1 deg)
     assert np.abs(recs["fixed"].obs[0, [0, 1, 3, 4]]).max() < 0.02

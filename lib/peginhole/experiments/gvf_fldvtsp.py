@@ -328,9 +328,9 @@ def collect_seed(seed: int, env_kwargs: dict[str, Any], *, train_steps: int, tes
     ``train``: the behaviour policy's training record (``train_steps``); ``tests``: held-out
     records of ``test_steps`` under mu, pi1 and pi2, each completed to the end of its last
     episode; ``fixed``: a behaviour record of ``train_steps`` from the fixed initial pose (no
-    offset, no tilt), Fig. 7's counterpart of ``train``; ``fig7``: shorter records of ``fig7_episodes`` episodes with a fixed and a random initial
-    pose at each chamfer size, and with the other initial-pose noise setting at the main
-    chamfer, keyed ``"<chamfer mm>/<fixed|random|code|paper>"``.
+    offset, no tilt), Fig. 7's counterpart of ``train``; ``fig7``: shorter records of
+    ``fig7_episodes`` episodes with a fixed and a random initial pose at each other chamfer
+    size, and with the other initial-pose noise setting at the main chamfer, keyed ``"<chamfer mm>/<fixed|random|code|paper>"``.
     """
     seed_everything(seed)
     env = make_env(**env_kwargs)
@@ -343,6 +343,8 @@ def collect_seed(seed: int, env_kwargs: dict[str, Any], *, train_steps: int, tes
         env.close()
     fig7 = {}
     for j, ch in enumerate(chamfers_mm):
+        if ch == env_kwargs["chamfer_mm"]:
+            continue  # the main chamfer's comparison is train against fixed
         for pose_name, is_fixed in (("fixed", True), ("random", False)):
             e = make_env(**{**env_kwargs, "chamfer_mm": ch})
             try:
