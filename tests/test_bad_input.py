@@ -11,6 +11,8 @@ import peginhole  # noqa: F401  (registers the envs)
 from peginhole.config import ParameterError
 from peginhole.envs.impedance import VariableImpedanceWrapper
 from peginhole.experiments.fuzzy_q_insert import Config as InsertConfig
+from peginhole.envs.dual_peg import DirectionImpedanceWrapper, DualPegTask, make_dual_peg_env
+from peginhole.experiments.gvf_fldvtsp import Config as GVFConfig
 from peginhole.experiments.passive_compliance import Config as CompliantConfig
 from peginhole.experiments.search_mlp import Config as SearchConfig
 
@@ -95,7 +97,32 @@ CONFIGS = [
     (InsertConfig, "episodes", 2.5), (InsertConfig, "learning_rate", NAN), (InsertConfig, "constant_b", 500.0),
     (CompliantConfig, "stiffness", [1.0, NAN]), (CompliantConfig, "alpha", "0.6"), (CompliantConfig, "trials", -1),
     (CompliantConfig, "no_such_parameter", 1),
+    (GVFConfig, "seeds", 0), (GVFConfig, "alpha0", NAN), (GVFConfig, "gammas", [0.4, INF]),
+    (GVFConfig, "scene", "loose"), (GVFConfig, "init_pose", "exact"), (GVFConfig, "physics_dt", 0.01),
+    (GVFConfig, "chamfers_mm", "1.0"),
 ]
+
+
+DUAL_PEG_CTOR = [("scene", "loose"), ("init_pose", 1), ("chamfer_mm", NAN), ("hole_depth_mm", "12"),
+                 ("goal_depth_mm", INF), ("goal_depth_mm", 11.5), ("physics_dt", 0.1), ("max_steps", 2.5)]
+
+
+@pytest.mark.parametrize(("name", "value"), DUAL_PEG_CTOR)
+def test_dual_peg_env_constructor_rejects(name, value):
+    with pytest.raises(ParameterError) as exc:
+        make_dual_peg_env(**{name: value})
+    _one_line(exc, name)
+
+
+@pytest.mark.parametrize("action", [np.zeros(5), [NAN] * 6, 6, 2.0, "x"], ids=["5", "nan", "6", "float", "str"])
+def test_dual_peg_task_step_rejects(action):
+    task = DualPegTask(make_dual_peg_env(ft_noise=False))
+    env = task if np.ndim(action) else DirectionImpedanceWrapper(task, [0.01] * 6)
+    env.reset(seed=0)
+    with pytest.raises(ParameterError) as exc:
+        env.step(action)
+    _one_line(exc, "action")
+    env.close()
 
 
 @pytest.mark.parametrize(("cls", "name", "value"), CONFIGS,

@@ -30,7 +30,7 @@ from peginhole.axes import AXES
 from peginhole.config import ParameterError, check_range
 from peginhole.control.impedance import force_error_pd
 from peginhole.envs.insert import InsertEnv
-from peginhole.sim.arm3d import SimSpec
+from peginhole.sim.arm3d import PHYSICS_DT
 
 __all__ = ["SCENES", "INIT_POSES", "TARGET_FORCE", "DualPegTask", "DirectionImpedanceWrapper",
            "make_dual_peg_env"]
@@ -46,7 +46,7 @@ TARGET_FORCE = (0.0, 0.0, -50.0, 0.0, 0.0, 0.0)  # [N, N m] F_d, applied by the 
 
 def make_dual_peg_env(*, scene: str = "nominal", chamfer_mm: float = 1.0, hole_depth_mm: float = 12.0,
                       goal_depth_mm: float = 6.0, init_pose: str = "paper", init_height_mm: float = 2.0,
-                      max_steps: int = 200, physics_dt: float = 1e-3, ft_noise: bool = True,
+                      max_steps: int = 200, physics_dt: float = PHYSICS_DT, ft_noise: bool = True,
                       force_limit_n: float = 80.0, torque_limit_nm: float = 5.0,
                       max_translation_mm: float = 1.0, max_rotation_deg: float = 0.5) -> InsertEnv:
     """The dual peg-in-hole scene of paper 001 as an :class:`~peginhole.envs.insert.InsertEnv`.
@@ -60,7 +60,8 @@ def make_dual_peg_env(*, scene: str = "nominal", chamfer_mm: float = 1.0, hole_d
         init_pose: ``"paper"`` or ``"code"`` (see ``INIT_POSES``).
         init_height_mm: height of the peg tips above the plate top at reset [mm].
         max_steps: episode cap (paper: 200 steps).
-        physics_dt: simulator step [s]; the control step stays 8 ms.
+        physics_dt: simulator step [s] (default: the simulator's, ``arm3d.PHYSICS_DT``); the
+            control step stays 8 ms.
         ft_noise: wrist sensor noise model on/off.
         force_limit_n, torque_limit_nm: the safe threshold (paper: 80 N, 5 N m).
         max_translation_mm, max_rotation_deg: largest pose increment of one step.
@@ -69,6 +70,7 @@ def make_dual_peg_env(*, scene: str = "nominal", chamfer_mm: float = 1.0, hole_d
         raise ParameterError(f"scene = {scene!r} is not allowed: choose from {list(SCENES)}")
     if init_pose not in INIT_POSES:
         raise ParameterError(f"init_pose = {init_pose!r} is not allowed: choose from {list(INIT_POSES)}")
+    check_range("hole_depth_mm", hole_depth_mm, 2.0, 100.0)
     check_range("goal_depth_mm", goal_depth_mm, 0.5, hole_depth_mm - 1.0)
     peg, hole = SCENES[scene]
     offset, tilt = INIT_POSES[init_pose]
@@ -77,7 +79,7 @@ def make_dual_peg_env(*, scene: str = "nominal", chamfer_mm: float = 1.0, hole_d
                      init_tilt_deg=tilt, init_height_mm=init_height_mm, max_steps=max_steps, ft_noise=ft_noise,
                      force_limit_n=force_limit_n, torque_limit_nm=torque_limit_nm, terminate_on_unsafe=True,
                      max_translation_mm=max_translation_mm, max_rotation_deg=max_rotation_deg,
-                     sim_spec=SimSpec(physics_dt=physics_dt))
+                     physics_dt=physics_dt)
 
 
 class DualPegTask(gym.Wrapper, gym.utils.RecordConstructorArgs):
