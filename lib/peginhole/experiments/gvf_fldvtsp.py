@@ -51,8 +51,10 @@ class Config(NotebookConfig):
     train_steps: int = bounded(1000, 10, 100000)
     """steps of behaviour-policy data per seed that the GVFs learn from (paper: 1000)"""
     test_steps: int = bounded(300, 10, 100000)
-    """steps of each held-out record (behaviour policy, pi1, pi2), completed to the end of the
-    episode under way, on which learned predictions meet true returns"""
+    """steps of each held-out record (behaviour policy, pi1, pi2) for true returns
+
+    Each record is completed to the end of the episode under way; learned predictions meet
+    true returns on it."""
     eval_steps: int = bounded(200, 10, 100000)
     """the last steps of a held-out record on which errors are measured (the paper plots 200)"""
     fig7_episodes: int = bounded(3, 2, 1000)
@@ -76,9 +78,9 @@ class Config(NotebookConfig):
     target_force_n: float = bounded(50.0, 1.0, 79.0)
     """F_d^z: downward force the expert command of eq. (12) regulates [N] (authors' code: 50 N)"""
     collect_gain_fraction: float = bounded(0.5, 0.01, 1.0)
-    """K_p during data collection as a fraction of Table I's maxima (0.5 = the M set's centre)"""
+    """K_p during data collection as a fraction of Table I's maxima (0.5: the M set's centre)"""
     kd_ratio: float = bounded(0.3, 0.0, 5.0)
-    """K_d = kd_ratio * K_p (the paper derives K_d from K_p without saying how)"""
+    """K_d as a multiple of K_p (the paper derives K_d from K_p without saying how)"""
     hit_force_n: float = bounded(5.0, 0.5, 79.0)
     """the pegs 'hit the holes' (eqs. 20-21) while the measured force magnitude exceeds this [N]"""
     n_tilings: int = bounded(10, 1, 64)
@@ -88,7 +90,7 @@ class Config(NotebookConfig):
     memory_size: int = bounded(1024, 16, 65536)
     """feature entries per state dimension (paper: 1024)"""
     alpha0: float = bounded(0.1, 1e-4, 1.0)
-    """TD(lambda) step size per active tile times their number: alpha = alpha0 / n_active"""
+    """TD(lambda) step size times the number of active tiles (alpha is alpha0 / n_active)"""
     lam: float = bounded(0.6, 0.0, 1.0)
     """trace decay lambda (authors' code default 0.6)"""
     passes: int = bounded(1, 1, 100)
