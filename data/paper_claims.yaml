@@ -7,12 +7,15 @@
 # peginhole.ledger.paper_value(claim_id).
 #
 # Ids: <paper>.<source>.<what>, lowercase [a-z0-9_] parts joined by dots.
-#   <paper>  p1 = Zou et al. (000), p2 = Hou et al. FLDVTSP-RL (001), p3 = passive compliance (002)
+#   <paper>  p1 = Zou et al. (000), p2 = Hou et al. FLDVTSP-RL (001), p3 = passive compliance (002),
+#            w = Whitney's quasi-static peg-in-hole theory (not a paper of the collection: the
+#            theory notebook 00 validates the 3D simulator against; its formulas are derived in
+#            peginhole.sim.quasistatic, and "paper_value" is the theory's value)
 #   <source> table1, fig10, sec4c, ... as the paper names the table / figure / section
 #   <what>   the quantity; decimals are written without a dot (sigma 0.01 -> sigma001,
 #            0.5 mm -> 0p5mm) because dots separate the id's parts.
 # Notebooks: p1 -> "01" (searching phase, III-A/IV-A) or "02" (inserting phase and entire
-#   process, III-B/IV-B/IV-C); p2 -> "03"; p3 -> "04".
+#   process, III-B/IV-B/IV-C); p2 -> "03"; p3 -> "04"; w -> "00".
 #
 # Fields of a claim: id, notebook, source, claim, paper_value, unit, compare, note, and
 #   role        reproduction (default) | consistency_check (follows from our own model's
@@ -72,6 +75,10 @@ papers:
     file: 002_6e3bb8bc0dd28835.txt
     title: "Compliant Manipulation for Peg-in-Hole: is Passive Compliance a Key to Learn Contact Motion?"
     notebooks: ["04"]
+  w:
+    file: null
+    title: "Quasi-static assembly of compliantly supported rigid parts (D. E. Whitney, ASME J. Dyn. Sys., Meas., Control 104, 1982), after Simunovic: the theory the 3D simulator is validated against"
+    notebooks: ["00"]
 
 claims:
   # ======================================================================================
@@ -984,3 +991,101 @@ claims:
       All trained with the same settings, each evaluated 100 times. Per seed: 1 if
       FLDVTSP-DDPG's mean steps is the lowest of the five. If the notebook runs only some of
       the baselines (GPS in particular), it records this claim for those and says which.
+
+  # ======================================================================================
+  # w: Whitney's quasi-static theory -> notebook 00 (validation of the 3D simulator)
+  # D. E. Whitney, "Quasi-static assembly of compliantly supported rigid parts", ASME J. Dyn.
+  # Sys., Meas., Control 104 (1982), after Simunovic's analyses. The formulas (two-point depth,
+  # wedging condition, jamming parallelogram) are derived in peginhole.sim.quasistatic under the
+  # theory's assumptions: rigid bodies, Coulomb friction, quasi-static motion, small tilts.
+  # The scene is Insert-v0's single 30 mm peg with a 1 mm x 45 deg chamfer. "Seeds" here are
+  # independent scripted episodes (a clearance and tilt, a repetition with its own sensor noise,
+  # a grid point, ...); the notebook states which.
+  # ======================================================================================
+  - id: w.twopoint.depth_residual_sharp
+    notebook: "00"
+    source: "Whitney (1982), two-point contact geometry"
+    claim: "A peg held at a fixed tilt and pushed in stalls at the sharp-edged two-point depth z2 = (D - d cos th)/tan th + c - r sin th, at the tilt the arm actually holds"
+    paper_value: 0.0
+    unit: mm
+    compare: {kind: close, tol: 0.1}
+    note: >-
+      One value per stalled episode (clearances 1, 0.2, 0.04, 0.02 mm x commanded two-point
+      depths): measured stall depth of the tip centre minus z2 at the measured tilt. The band is
+      the radius of the simulator's rounded edges (Bullet's 0.1 mm collision margin on the peg
+      rim and on the hole's wall-chamfer edge), the size of the features the sharp-edged theory
+      leaves out; they put the stall about 1.41 x 0.1 mm deeper (peginhole.sim.quasistatic).
+  - id: w.twopoint.depth_residual_rounded
+    notebook: "00"
+    source: "Whitney (1982), two-point contact geometry, edges rounded by 0.1 mm"
+    claim: "The stall depth matches the two-point depth of the same construction with both contact edges rounded by the simulator's 0.1 mm margin"
+    paper_value: 0.0
+    unit: mm
+    compare: {kind: close, tol: 0.1}
+    note: >-
+      Same episodes as w.twopoint.depth_residual_sharp; the theory adds
+      rho (cos th - sin th + tan(beta/2)) for rho = 0.1 mm, beta = 45 deg. Band: the edge
+      radius again. An inflated margin or a fit that is not exact would be off by millimetres.
+  - id: w.wedging.deep_frees
+    notebook: "00"
+    source: "Whitney (1982), wedging condition"
+    claim: "In two-point contact deeper than mu D (lambda = l/(mu D) > 1) the peg cannot wedge: pushed with its tilt freed it frees itself and moves in"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      Per episode with measured lambda > 1 (two friction coefficients, repetitions with their
+      own sensor noise): 1 if the tip advances at least slide_mm after the tilt is freed.
+  - id: w.wedging.shallow_wedges
+    notebook: "00"
+    source: "Whitney (1982), wedging condition"
+    claim: "In two-point contact shallower than mu D (lambda < 1) the peg wedges: pushed with its tilt freed it stays stuck"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    control: w.wedging.deep_frees
+    note: >-
+      The strong reading of the condition: below mu D the contact forces *can* point at each
+      other inside both friction cones, so a wedge is possible, not forced. Per episode with
+      measured lambda < 1: 1 if the tip advances less than slide_mm after the tilt is freed.
+  - id: w.jamming.inside_slides
+    notebook: "00"
+    source: "Whitney (1982), jamming diagram"
+    claim: "Applied force/moment ratios at the tip inside the parallelogram let the peg in two-point contact slide in"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      Per grid point inside the parallelogram of the measured lambda (one friction
+      coefficient): 1 if the tip advances at least slide_mm while the admittance law holds the
+      applied ratios.
+  - id: w.jamming.outside_jams
+    notebook: "00"
+    source: "Whitney (1982), jamming diagram"
+    claim: "Applied force/moment ratios at the tip outside the parallelogram jam the peg"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    control: w.jamming.inside_slides
+    note: >-
+      Per grid point outside the parallelogram: 1 if the tip advances less than slide_mm.
+  - id: w.rcc.tip_lower_peak_force
+    notebook: "00"
+    source: "Whitney (1982), remote centre compliance"
+    claim: "With the compliance centre at the peg tip the peak contact force is lower than with it at the wrist, from the same initial error"
+    paper_value: null
+    unit: N
+    compare: {kind: paired, arms: [tip, wrist], direction: less}
+    note: >-
+      Per seed (the direction of the 0.6 mm / 1 deg initial error drawn from it), both arms:
+      the largest contact force magnitude of the insertion.
+  - id: w.rcc.tip_deeper
+    notebook: "00"
+    source: "Whitney (1982), remote centre compliance"
+    claim: "With the compliance centre at the peg tip the peg goes deeper in the same number of steps than with it at the wrist"
+    paper_value: null
+    unit: mm
+    compare: {kind: paired, arms: [tip, wrist], direction: greater}
+    note: >-
+      Per seed, both arms: the insertion depth reached within rcc_steps control steps (the
+      push speed, push_force_n over the damping, bounds it).

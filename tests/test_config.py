@@ -70,7 +70,8 @@ def test_check_range_open_bounds():
         check_range("x", 2, hi=1)
 
 
-NOTEBOOK_CONFIGS = {"01": "peginhole.experiments.search_mlp:Config",
+NOTEBOOK_CONFIGS = {"00": "peginhole.experiments.sim_validation:Config",
+                    "01": "peginhole.experiments.search_mlp:Config",
                     "02": "peginhole.experiments.fuzzy_q_insert:Config",
                     "03": "peginhole.config:NotebookConfig",
                     "04": "peginhole.experiments.passive_compliance:Config"}

@@ -307,7 +307,7 @@ def test_notebook_table_lists_only_its_own_claims(tmp_path, claims_file):
     (lambda d: d["claims"][0]["compare"].update(kind="roughly"), "compare.kind 'roughly'"),
     (lambda d: d["claims"][0]["compare"].pop("tol"), "needs tol or rel_tol"),
     (lambda d: d["claims"][0].pop("source"), "lacks field 'source'"),
-    (lambda d: d["claims"][0].update(id="q3.x"), "must start with p1, p2 or p3"),
+    (lambda d: d["claims"][0].update(id="q3.x"), "must start with p1, p2, p3 or w"),
     (lambda d: d["claims"][0].update(colour="red"), "unknown field 'colour'"),
     (lambda d: d["claims"][0]["compare"].update(threshold=3), "unknown compare field 'threshold'"),
     (lambda d: d["claims"][0]["compare"].update(tol=-0.1), "compare.tol must be a positive number"),
@@ -378,3 +378,28 @@ def test_entries_stored_in_another_form_count_as_not_yet_run(tmp_path, claims_fi
         assert merged[cid]["verdict"] == "not yet run" and merged[cid]["n"] == 0 and merged[cid]["values"] == []
         assert "rerun notebook 04" in merged[cid]["rule"]
     assert merged["p3.table2.success_1x"]["verdict"] == "reproduced"
+
+
+def test_the_theory_section_is_judged_and_rendered_like_a_paper(tmp_path):
+    """Claims of the validation notebook (id prefix ``w``) follow the papers' verdict rules and get
+    their own section of the report."""
+    doc = {"papers": {"w": {"file": None, "title": "Whitney 1982", "notebooks": ["00"]}},
+           "claims": [{"id": "w.twopoint.depth_residual", "notebook": "00", "source": "Whitney (1982)",
+                       "claim": "stall depth minus the two-point depth", "paper_value": 0.0, "unit": "mm",
+                       "compare": {"kind": "close", "tol": 0.1}},
+                      {"id": "w.wedging.deep_frees", "notebook": "00", "source": "Whitney (1982)",
+                       "claim": "deeper than mu D the peg frees itself", "paper_value": None, "unit": "",
+                       "compare": {"kind": "holds"}}]}
+    path = tmp_path / "claims.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    claims = load_claims(path)
+    assert claims["w.twopoint.depth_residual"].paper == "w"
+    led = Ledger("00_sim_validation", tmp_path, claims_path=path)
+    assert led.record("w.twopoint.depth_residual", [0.02, -0.01, 0.03])["verdict"] == "reproduced"
+    assert led.record("w.twopoint.depth_residual", [0.3, 0.35, 0.32])["verdict"] == "not reproduced"
+    assert led.record("w.wedging.deep_frees", [True, False, False])["verdict"] == "partly"
+    _, report = write_report(tmp_path, path)
+    text = report.read_text()
+    assert "## w: Whitney's quasi-static theory (validation of the 3D simulator)" in text
+    assert "| `w.twopoint.depth_residual` stall depth minus the two-point depth | Whitney (1982) | 0 mm |" in text
+    assert "| w | 0 | 1 | 0 | 1 | 0 | 0 | 0 | — |" in text

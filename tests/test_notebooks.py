@@ -68,7 +68,7 @@ def test_recorded_claims_are_well_formed(quick_build):
         flat = [v for row in entry["values"] for v in (row if isinstance(row, list) else [row])]
         assert all(math.isfinite(v) for v in flat), cid
     report = (quick_build / "results" / "REPORT.md").read_text()
-    for paper in ("p1", "p2", "p3"):
+    for paper in ("p1", "p2", "p3", "w"):
         assert f"## {paper}:" in report
 
 

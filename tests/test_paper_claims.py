@@ -15,10 +15,10 @@ from peginhole.ledger import load_claims, verdict
 # Other work already records against these ids.
 REQUIRED_IDS = ("p1.table1.accuracy", "p1.fig10.steps_reduction",
                 "p2.fig11.time_reduction_dqn", "p3.table2.success_2x")
-PAPER_NOTEBOOKS = {"p1": {"01", "02"}, "p2": {"03"}, "p3": {"04"}}
+PAPER_NOTEBOOKS = {"p1": {"01", "02"}, "p2": {"03"}, "p3": {"04"}, "w": {"00"}}
 # The file holds 28 / 25 / 34 claims; a margin allows merging a few, not losing a table.
-MIN_CLAIMS = {"p1": 22, "p2": 20, "p3": 28}
-ID_PATTERN = re.compile(r"^p[123](\.[a-z0-9_]+){2,}$")
+MIN_CLAIMS = {"p1": 22, "p2": 20, "p3": 28, "w": 8}
+ID_PATTERN = re.compile(r"^(p[123]|w)(\.[a-z0-9_]+){2,}$")
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +56,7 @@ def test_notebooks_match_papers(doc, claims):
     for paper, meta in doc["papers"].items():
         assert set(meta["notebooks"]) == PAPER_NOTEBOOKS[paper], paper
     # every notebook has something to measure
-    assert {c.notebook for c in claims.values()} == {"01", "02", "03", "04"}
+    assert {c.notebook for c in claims.values()} == {"00", "01", "02", "03", "04"}
 
 
 def test_each_paper_has_enough_claims(claims):

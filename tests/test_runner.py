@@ -13,11 +13,11 @@ from peginhole.run import Run
 from peginhole.runner import (RunnerError, clear_caches, discover, make_plan, parse_value,
                               reproduce)
 
-EXPECTED = {"01": "01_search_mlp", "02": "02_fuzzy_q_insert", "03": "03_gvf_fldvtsp",
+EXPECTED = {"00": "00_sim_validation", "01": "01_search_mlp", "02": "02_fuzzy_q_insert", "03": "03_gvf_fldvtsp",
             "04": "04_passive_compliance"}
 
 
-def test_the_four_notebooks_are_discovered():
+def test_the_five_notebooks_are_discovered():
     assert {k: p.stem for k, p in discover().items()} == EXPECTED
 
 
@@ -100,7 +100,7 @@ def test_cli_reports_bad_command_lines_in_one_line():
     out = subprocess.run([sys.executable, "-m", "peginhole", "reproduce", "--only", "09"],
                          capture_output=True, text=True)
     assert out.returncode == 2
-    assert out.stderr.strip() == "error: --only 09: no such notebook (have 01, 02, 03, 04)"
+    assert out.stderr.strip() == "error: --only 09: no such notebook (have 00, 01, 02, 03, 04)"
 
 
 def test_cached_stage_is_computed_once_and_fresh_clears_it(tmp_path):

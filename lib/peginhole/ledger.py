@@ -1,4 +1,5 @@
-"""The claim ledger: every quantitative or qualitative claim of the three papers, the
+"""The claim ledger: every quantitative or qualitative claim of the three papers (and of the
+classical quasi-static theory the 3D simulator is validated against, section ``w``), the
 values we measure for it (one per seed), and a verdict computed from them.
 
 Flow: ``data/paper_claims.yaml`` (the papers' claims, written by hand from the paper texts)
@@ -83,7 +84,10 @@ CHECK_VERDICTS = ("consistent", "inconclusive", "not consistent", "not yet run")
 KINDS = ("close", "at_least", "at_most", "holds", "paired", "trend")
 ROLES = ("reproduction", "consistency_check", "paper_inconsistent")
 PAPER_NAMES = {"p1": "Zou et al. (paper 000)", "p2": "Hou et al., FLDVTSP-RL (paper 001)",
-               "p3": "Passive compliance (paper 002)"}
+               "p3": "Passive compliance (paper 002)",
+               "w": "Whitney's quasi-static theory (validation of the 3D simulator)"}
+"""Sections of the ledger by id prefix: the three papers, and the classical theory the 3D
+simulator is validated against (notebook 00), judged by the same rules"""
 HOLDS_REPRODUCED = 0.8
 """``holds``: at least this fraction of seeds -> reproduced"""
 HOLDS_REFUTED = 0.2
@@ -208,7 +212,7 @@ def _is_number(x: Any) -> bool:
 def _check_claim(c: Claim, path: str) -> None:
     where = f"{path}: claim {c.id!r}"
     if c.paper not in PAPER_NAMES:
-        raise LedgerError(f"{where} must start with p1, p2 or p3")
+        raise LedgerError(f"{where} must start with {', '.join(list(PAPER_NAMES)[:-1])} or {list(PAPER_NAMES)[-1]}")
     kind = c.compare.get("kind")
     if kind not in KINDS:
         raise LedgerError(f"{where} has compare.kind {kind!r}; use one of {KINDS}")
