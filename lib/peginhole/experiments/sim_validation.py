@@ -49,9 +49,11 @@ WEDGE_DEPTH_FACTOR = 1.5  # [-] wedging pushes: two-point depth over the shallow
 class Config(NotebookConfig):
     """Parameters of notebook 00 (mirrors its ``parameters`` cell)."""
 
-    seeds: int = bounded(3, 1, 20)
-    """repetitions with the noisy sensor (0, 1, ...) of the wedging and compliance-centre runs"""
-    hole_depth_mm: float = bounded(30.0, 10.0, 40.0)
+    seeds: int = bounded(5, 1, 20)
+    """seeds of the compliance-centre runs (each draws the directions of the initial error)"""
+    wedging_reps: int = bounded(2, 1, 20)
+    """repetitions of each wedging push, each with its own sensor noise"""
+    hole_depth_mm: float = bounded(40.0, 10.0, 40.0)
     """depth of the blind hole of every section [mm]"""
     twopoint_force_n: float = bounded(10.0, 1.0, 40.0)
     """insertion force setpoint of the two-point pushes [N] (the smaller, the less the arm's
@@ -62,8 +64,11 @@ class Config(NotebookConfig):
     """control steps (8 ms) at most of one push phase"""
     clearances_mm: list[float] = bounded([1.0, 0.2, 0.04, 0.02], 0.01, 3.0)
     """diametral clearances of the two-point contact section [mm]"""
-    twopoint_depths_mm: list[float] = bounded([5.0, 10.0, 20.0], 1.0, 30.0)
+    twopoint_depths_mm: list[float] = bounded([5.0, 10.0, 15.0, 20.0], 1.0, 30.0)
     """two-point depths l [mm] that set the commanded tilts (the theory's tilt for each l)"""
+    lever_max_mm: float = bounded(0.1, 0.001, 10.0)
+    """the depth claims use the episodes whose prediction a contact penetration delta moves by at
+    most this much, 2 delta / tan(tilt) <= lever_max_mm [mm] (the claims' tolerance)"""
     frictions: list[float] = bounded([0.2, 0.5], 0.05, 1.5)
     """Coulomb coefficients of the wedging section (SimSpec.friction)"""
     wedging_lambdas: list[float] = bounded([0.5, 1.6], 0.05, 10.0)
@@ -80,9 +85,9 @@ class Config(NotebookConfig):
     """clearance of the jamming section [mm]"""
     jam_fx_units: list[float] = bounded([-1.5, -0.5, 0.5, 1.5], -10.0, 10.0)
     """grid of applied u = mu F_x/F_z (the parallelogram spans -1 <= u <= 1)"""
-    jam_side_units: list[float] = bounded([-2.0, 0.0, 2.0], -10.0, 10.0)
+    jam_side_units: list[float] = bounded([-2.0, -0.5, 0.5, 2.0], -10.0, 10.0)
     """grid of s, applied M/(r F_z) = -(1 + lambda) u + s lambda (the two-point lines are s = -1, +1)"""
-    jam_steps: int = bounded(80, 10, 2000)
+    jam_steps: int = bounded(120, 10, 2000)
     """control steps with the applied wrench of one grid point"""
     slide_mm: float = bounded(1.0, 0.05, 10.0)
     """a grid point or a release counts as sliding when the tip advances at least this [mm]"""
@@ -97,9 +102,9 @@ class Config(NotebookConfig):
     rcc_goal_mm: float = bounded(10.0, 2.0, 30.0)
     """tip depth [mm] that counts as inserted in the compliance-centre runs"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "clearances_mm": [1.0, 0.04], "twopoint_depths_mm": [5.0, 12.0],
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "wedging_reps": 1, "clearances_mm": [1.0, 0.04], "twopoint_depths_mm": [5.0, 12.0],
                                        "frictions": [0.5], "jam_fx_units": [-1.5, 0.5],
-                                       "jam_side_units": [0.0, 2.0], "max_steps": 150, "release_steps": 60,
+                                       "jam_side_units": [-0.5, 2.0], "max_steps": 150, "release_steps": 60,
                                        "rcc_steps": 100}
 
     def check(self) -> None:
@@ -237,7 +242,7 @@ def wedging_tasks(cfg: Config) -> list[dict]:
         for lam in cfg.wedging_lambdas:
             l_mm = lam * mu * PEG_DIAMETER_MM
             out += [{"friction": mu, "lambda_cmd": lam, "rep": rep, "clearance_mm": wedging_clearance_mm(l_mm)}
-                    for rep in range(cfg.seeds)]
+                    for rep in range(cfg.wedging_reps)]
     return out
 
 
@@ -246,7 +251,8 @@ def wedging_episode(seed: int, tasks: list[dict], hole_depth_mm: float, force: f
     """Section 2, one task: push into two-point contact with the tilt held (as in section 1),
     read the contact depth l and lambda = l/(mu D) at the measured tilt, then free the tilt
     (admittance about the tip with damping ``rot_damping``) and keep pushing. Frees itself when
-    the tip advances at least ``slide_mm``. Noisy sensor, seeded by the repetition."""
+    the tip advances at least ``slide_mm`` (or reaches the floor). Noisy sensor, seeded by the
+    repetition."""
     t = tasks[seed]
     env = make_env(t["clearance_mm"], hole_depth_mm, friction=t["friction"], ft_noise=True)
     try:
@@ -264,10 +270,12 @@ def wedging_episode(seed: int, tasks: list[dict], hole_depth_mm: float, force: f
         for _ in range(release_steps):
             _, _, _, _, info = env.step_pose(ctl.step(info["wrench_tcp"], target))
         advance = info["depth_mm"] - z0
+        floor = info["depth_mm"] > hole_depth_mm - 0.3
         return {**t, "tilt_cmd_deg": tilt, "tilt_deg": math.degrees(th0), "stall_depth_mm": z0,
                 "stalled": bool(stalled and z0 < hole_depth_mm - 0.3), "l_mm": l_meas * 1e3,
                 "lambda": float(qs.wedging_lambda(max(l_meas, 0.0), t["friction"], D)),
-                "advance_mm": advance, "freed": bool(advance >= slide_mm),
+                "advance_mm": advance, "floor": bool(floor),
+                "freed": bool(advance >= slide_mm or (floor and advance > 0.0)),
                 "tilt_after_deg": math.degrees(tilt_of(info))}
     finally:
         env.close()
@@ -287,14 +295,20 @@ def jamming_episode(seed: int, tasks: list[dict], clearance_mm: float, hole_dept
     """Section 3, one grid point: two-point contact at lambda ``lam`` with the tilt held, then
     the admittance law regulates the wrench at the tip to the grid point's ratios (F_z =
     ``force``) in the plane of the tilt, the out-of-plane directions held or at zero force.
-    Slides when the tip advances at least ``slide_mm`` within ``jam_steps``; jams otherwise."""
+    Slides when the tip advances at least ``slide_mm`` within ``jam_steps``; jams otherwise.
+
+    A point below the parallelogram's centre line (s < 0) starts in the two-point contact whose
+    sliding line is the lower one (top leaning to +x), a point above it (s > 0) in the mirror
+    image (top leaning to −x), whose line is the upper one: each half of the diagram is the
+    boundary of the contact the peg is in."""
     t = tasks[seed]
     env = make_env(clearance_mm, hole_depth_mm, friction=friction)
     try:
         D, d, c = _dims(env)
         r = 0.5 * d
         tilt = math.degrees(float(qs.tilt_for_two_point_length(D, d, lam * friction * D)))
-        _, info = env.reset(seed=seed, options={"offset_mm": (0.0, 0.0), "tilt_deg": (0.0, tilt)})
+        side = -1.0 if t["side_units"] > 0 else 1.0
+        _, info = env.reset(seed=seed, options={"offset_mm": (0.0, 0.0), "tilt_deg": (0.0, side * tilt)})
         z_cmd = float(qs.two_point_depth(D, d, math.radians(tilt), c)) * 1e3
         info, _, stalled, _ = push_to_stall(env, info, force, max_steps, free_until_mm=FREE_FRACTION * z_cmd)
         th0, z0 = tilt_of(info), info["depth_mm"]
@@ -311,7 +325,7 @@ def jamming_episode(seed: int, tasks: list[dict], clearance_mm: float, hole_dept
                 ratios.append(applied_ratios(info, r))
         advance = info["depth_mm"] - z0
         ra = np.nanmean(np.array(ratios), axis=0) if ratios else (float("nan"), float("nan"))
-        return {**t, "fx_over_fz": a, "m_over_rfz": t["m_ratio"], "lambda0": lam0, "tilt0_deg": math.degrees(th0), "depth0_mm": z0,
+        return {**t, "fx_over_fz": a, "m_over_rfz": t["m_ratio"], "start_side": side, "lambda0": lam0, "tilt0_deg": math.degrees(th0), "depth0_mm": z0,
                 "stalled0": bool(stalled), "advance_mm": advance, "slid": bool(advance >= slide_mm),
                 "measured_fx_over_fz": float(ra[0]), "measured_m_over_rfz": float(ra[1]),
                 "theory_slides": bool(qs.slides(a, t["m_ratio"], friction, lam0))}
@@ -370,14 +384,20 @@ def summary_ci(values) -> tuple[float, float]:
     return float(v.mean()), float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
 
 
-def twopoint_residuals(rows: list[dict]) -> dict[str, np.ndarray]:
-    """Per episode in two-point contact: stall depth minus the sharp-edged and the rounded-edge
-    theory at the measured tilt [mm], and the lever 2 delta / tan(theta) [mm] of the largest
-    contact penetration delta the episode saw."""
-    pts = [r for r in rows if r["in_two_point"]]
+def penetration_lever_mm(row: dict) -> float:
+    """2 delta / tan(theta) [mm]: how far the largest wall penetration delta of the episode, at
+    both contacts, moves the two-point depth at the measured tilt theta."""
+    return 2e-3 * row["penetration_um"] / math.tan(math.radians(row["tilt_deg"]))
+
+
+def twopoint_residuals(rows: list[dict], lever_max_mm: float | None = None) -> dict[str, np.ndarray]:
+    """Per episode in two-point contact (and, with ``lever_max_mm``, whose penetration lever is at
+    most that): stall depth minus the sharp-edged and the rounded-edge theory at the measured
+    tilt [mm], and the lever 2 delta / tan(theta) [mm]."""
+    pts = [r for r in rows if r["in_two_point"]
+           and (lever_max_mm is None or penetration_lever_mm(r) <= lever_max_mm)]
     return {"sharp": np.array([r["depth_mm"] - r["theory_sharp_mm"] for r in pts]),
             "rounded": np.array([r["depth_mm"] - r["theory_rounded_mm"] for r in pts]),
-            "penetration_lever": np.array([2e-3 * r["penetration_um"] / math.tan(math.radians(r["tilt_deg"]))
-                                           for r in pts]),
+            "penetration_lever": np.array([penetration_lever_mm(r) for r in pts]),
             "tilt_deg": np.array([r["tilt_deg"] for r in pts])}
 
