@@ -1089,3 +1089,13 @@ claims:
     note: >-
       Per seed, both arms: the insertion depth reached within rcc_steps control steps (the
       push speed, push_force_n over the damping, bounds it).
+  - id: w.rcc.tip_inserts_more
+    notebook: "00"
+    source: "Whitney (1982), remote centre compliance"
+    claim: "With the compliance centre at the peg tip the peg is inserted more often than with it at the wrist, from the same initial error"
+    paper_value: null
+    unit: fraction
+    compare: {kind: paired, arms: [tip, wrist], direction: greater}
+    note: >-
+      Per seed, both arms: 1 if the tip reached rcc_goal_mm within rcc_steps, else 0.
+

@@ -17,7 +17,7 @@ REQUIRED_IDS = ("p1.table1.accuracy", "p1.fig10.steps_reduction",
                 "p2.fig11.time_reduction_dqn", "p3.table2.success_2x")
 PAPER_NOTEBOOKS = {"p1": {"01", "02"}, "p2": {"03"}, "p3": {"04"}, "w": {"00"}}
 # The file holds 28 / 25 / 34 claims; a margin allows merging a few, not losing a table.
-MIN_CLAIMS = {"p1": 22, "p2": 20, "p3": 28, "w": 8}
+MIN_CLAIMS = {"p1": 22, "p2": 20, "p3": 28, "w": 9}
 ID_PATTERN = re.compile(r"^(p[123]|w)(\.[a-z0-9_]+){2,}$")
 
 

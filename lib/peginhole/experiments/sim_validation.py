@@ -99,7 +99,7 @@ class Config(NotebookConfig):
     """initial tilt error of the compliance-centre runs [deg] (direction drawn per seed)"""
     rcc_steps: int = bounded(150, 10, 2000)
     """control steps at most of one compliance-centre insertion"""
-    rcc_goal_mm: float = bounded(10.0, 2.0, 30.0)
+    rcc_goal_mm: float = bounded(10.0, 2.0, 40.0)
     """tip depth [mm] that counts as inserted in the compliance-centre runs"""
 
     QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "wedging_reps": 1, "clearances_mm": [1.0, 0.04], "twopoint_depths_mm": [5.0, 12.0],
@@ -340,7 +340,8 @@ def rcc_episode(seed: int, centre: str, clearance_mm: float, hole_depth_mm: floa
     admittance law about the chosen point, from an initial lateral and tilt error whose
     directions are drawn from the seed. About the wrist, the force and the moment measured at
     the sensor origin drive a translation of that point and a rotation about it; the tool
-    increment at the tip adds the rotation's lever."""
+    increment at the tip adds the rotation's lever. Runs all ``steps``: inserted = the tip
+    reached ``goal_mm`` at some step, depth = where it is at the end."""
     if centre not in ("tip", "wrist"):
         raise ParameterError(f"centre = {centre!r} is not allowed: choose 'tip' or 'wrist'")
     rng = np.random.default_rng([seed, 4])
@@ -354,9 +355,8 @@ def rcc_episode(seed: int, centre: str, clearance_mm: float, hole_depth_mm: floa
         ctl = AdmittanceController(VIRTUAL_MASS, B, env.substeps * env.sim.spec.physics_dt)
         target = np.array([0.0, 0.0, force, 0.0, 0.0, 0.0])
         lever = arm3d.SENSOR_THICKNESS + arm3d.HOLDER_THICKNESS + env.geometry.peg_length  # [m] sensor to tip
-        goal = goal_mm
         peak = 0.0
-        k = 0
+        reached = 0  # first step at which the tip reached goal_mm (0: never)
         for k in range(1, steps + 1):
             if centre == "tip":
                 delta = ctl.step(info["wrench_tcp"], target)
@@ -366,9 +366,9 @@ def rcc_episode(seed: int, centre: str, clearance_mm: float, hole_depth_mm: floa
                 delta = np.concatenate([dw[:3] + arm3d.cross(dw[3:], lever * axis), dw[3:]])
             _, _, _, _, info = env.step_pose(delta)
             peak = max(peak, float(np.linalg.norm(info["true_wrench"][:3])))
-            if info["depth_mm"] >= goal:
-                break
-        return {"seed": seed, "centre": centre, "success": bool(info["depth_mm"] >= goal), "steps": k,
+            if not reached and info["depth_mm"] >= goal_mm:
+                reached = k
+        return {"seed": seed, "centre": centre, "success": bool(reached), "steps": reached or steps,
                 "depth_mm": info["depth_mm"], "peak_force_n": peak, "offset_mm": off, "tilt_deg": tilt}
     finally:
         env.close()
