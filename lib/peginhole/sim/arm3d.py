@@ -40,6 +40,9 @@ SENSOR_THICKNESS = 0.030  # [m] flange to the sensor's tool side (Mini45 15.7 mm
 HOLDER_THICKNESS = 0.010  # [m] tool plate between sensor and peg(s)
 SENSOR_TOOL_MASS = 0.05  # [kg] tool-side half of the sensor
 FRICTION_AL_AL = 0.5  # [-] Coulomb friction, aluminium on aluminium (see docs/sim3d.md)
+TOP_STIFFNESS = 2e4  # [N/m] per contact point, the plate's compliant top layer (docs/sim3d.md)
+TOP_DAMPING = 150.0  # [N s/m] per contact point: about critical for the tool (6 kg along z) on ~23 points
+PHYSICS_DT = 1e-3  # [s] default physics step (evidence for the choice in docs/sim3d.md)
 HOME_Q = (0.0, 0.15, 0.0, -2.25, 0.0, 2.4, 0.0)  # [rad] posture near the hole
 N_ARM = 7
 
@@ -48,7 +51,7 @@ N_ARM = 7
 class SimSpec:
     """Numerical and servo settings of the simulator (SI)."""
 
-    physics_dt: float = 1e-3  # [s] 1 kHz: coarser steps let a tight fit's wall penetrate
+    physics_dt: float = PHYSICS_DT  # [s] physics step (docs/sim3d.md: physics step)
     solver_iterations: int = 500  # cap; the solver stops early at its residual threshold (about
     # 100 iterations per step deep in a tight hole). A wedged oversized peg needs the cap: at
     # 300 a compliant 40 N push forced one 0.15 mm into the wall, at 500 it held (docs/sim3d.md)
@@ -58,6 +61,9 @@ class SimSpec:
     tool_mass_extra: float = 0.0  # [kg] added at the holder, e.g. to mimic paper 000's 11.14 N tool
     max_following_error: float = 0.002  # [m] commanded TCP kept this close to the measured one
     max_following_rotation: float = 0.02  # [rad] same for orientation
+    top_stiffness: float | None = TOP_STIFFNESS  # [N/m] per contact point of the plate's top layer
+    # (its face and the chamfers' top edges); None: rigid like the walls (docs/sim3d.md)
+    top_damping: float = TOP_DAMPING  # [N s/m] per contact point of the top layer
 
     def __post_init__(self) -> None:
         if not 1e-4 <= self.physics_dt <= 5e-3:
@@ -71,6 +77,11 @@ class SimSpec:
                                  f"[10, {0.5 / self.physics_dt:g}] rad/s (explicit stability at this step)")
         if not 0.3 <= self.servo_damping <= 3.0:
             raise ParameterError(f"servo_damping = {self.servo_damping!r} is out of range: allowed [0.3, 3]")
+        if self.top_stiffness is not None and not 1e2 <= self.top_stiffness <= 1e8:
+            raise ParameterError(f"top_stiffness = {self.top_stiffness!r} is out of range: allowed [1e2, 1e8] N/m "
+                                 "or None (rigid)")
+        if not 0.0 <= self.top_damping <= 1e5:
+            raise ParameterError(f"top_damping = {self.top_damping!r} is out of range: allowed [0, 1e5] N s/m")
         if not 0.0 <= self.tool_mass_extra <= 5.0:
             raise ParameterError(f"tool_mass_extra = {self.tool_mass_extra!r} is out of range: allowed [0, 5] kg")
 
@@ -338,6 +349,7 @@ class InsertionSim:
         urdf, mp = robot_urdf(geometry, peg_obj, spec.tool_mass_extra)
         self.tool_mass, self.tool_com_z = mp["mass"], mp["com_z"]  # everything below the sensor
         self.tool_body_com_z, self.tcp_offset = mp["tool_body_com_z"], mp["tcp_offset"]
+        self._weight = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])  # [N] of the tool, base frame
         (tmp / "robot.urdf").write_text(urdf)
         plate, self.plate_half_x, self.plate_half_y = geo.plate_urdf(geometry, tmp)
         (tmp / "plate.urdf").write_text(plate)
@@ -365,7 +377,19 @@ class InsertionSim:
         assert names["tool"] == self.TOOL_LINK and names["tcp"] == self.TCP_LINK, "unexpected robot chain"
         self.peg_links = [names[f"peg{i}"] for i in range(geometry.pegs)]
         # Bullet multiplies the two bodies' coefficients: the plate carries mu, the peg 1.
-        bc.changeDynamics(self.plate, -1, lateralFriction=spec.friction, restitution=0.0)
+        for link in (-1, geo.TOP_LINK):
+            bc.changeDynamics(self.plate, link, lateralFriction=spec.friction, restitution=0.0)
+        if spec.top_stiffness is not None:
+            # pybullet's soft contact on the top layer only: an implicit spring-damper per contact
+            # point (combined in series with the peg's, which stays rigid); walls stay rigid
+            bc.changeDynamics(self.plate, geo.TOP_LINK,
+                              contactStiffness=float(units.to_engine_stiffness(spec.top_stiffness)),
+                              contactDamping=float(units.to_engine_damping(spec.top_damping)))
+            # only touching points of the top enter the solver: its speculative points (a peg in
+            # the bore lies within Bullet's 2 mm breaking distance of all 48 top pieces) made a
+            # tight-fit insertion 1.5x slower; the soft contact acts on penetration only, and
+            # the rigid body beneath keeps its speculative points (docs/sim3d.md)
+            bc.changeDynamics(self.plate, geo.TOP_LINK, contactProcessingThreshold=0.0)
         # no velocity drag on the tool: it would read as a force on the sensor
         for link in range(-1, bc.getNumJoints(self.robot)):
             bc.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0)
@@ -381,7 +405,8 @@ class InsertionSim:
         self._set_q(self.q_rest)
         self._state0 = bc.saveState()
         self.q_cmd = self.q_rest.copy()
-        self.max_penetration = 0.0
+        self.max_penetration = 0.0  # [m] deepest into the rigid parts this episode
+        self.max_top_penetration = 0.0  # [m] deepest into the compliant top layer this episode
         self.wrench = np.zeros(6)
         self.true_wrench = np.zeros(6)
 
@@ -438,7 +463,7 @@ class InsertionSim:
         f_flange = R @ np.array(reaction[:3]) / s
         m_com = R @ np.array(reaction[3:]) / (s * s)
         z = R[:, 2]
-        W = np.array([0.0, 0.0, -self.tool_mass * units.GRAVITY])
+        W = self._weight
         f_ext = -f_flange - W
         m_ext = -m_com - cross(z * self.tool_body_com_z, f_flange) - cross(z * self.tool_com_z, W)
         return np.concatenate([f_ext, m_ext])
@@ -458,9 +483,17 @@ class InsertionSim:
             f += fn * n
         return f
 
-    def _penetration(self) -> float:
-        d = min((c[8] for c in self._contact_points(self.robot, self.plate)), default=0.0)
-        return float(units.from_engine_length(-d)) if d < 0.0 else 0.0
+    def _penetration(self) -> tuple[float, float]:
+        """Deepest penetration [m] into the rigid parts (walls, chamfers, floor) and into the
+        compliant top layer, now."""
+        rigid = top = 0.0
+        for c in self._contact_points(self.robot, self.plate):
+            if c[8] < 0.0:
+                if c[4] == geo.TOP_LINK:
+                    top = min(top, c[8])
+                else:
+                    rigid = min(rigid, c[8])
+        return -rigid / units.LENGTH_SCALE, -top / units.LENGTH_SCALE
 
     # ------------------------------------------------------------------ episode control
     def reset(self, pos: np.ndarray, rot: np.ndarray, settle_steps: int = 20) -> None:
@@ -482,6 +515,7 @@ class InsertionSim:
         self._servo_model(q)
         self._q_from = q.copy()
         self.max_penetration = 0.0
+        self.max_top_penetration = 0.0
         # the joint reaction is stale (last step of the previous episode) until we step
         self.sensor.reset(np.zeros(6))
         raws = []
@@ -504,6 +538,19 @@ class InsertionSim:
         ql = [float(v) for v in q]
         self._M = np.array(self.bc.calculateMassMatrix(self.robot, ql))
         self._g = np.array(self.bc.calculateInverseDynamics(self.robot, ql, [0.0] * N_ARM, [0.0] * N_ARM))
+
+    def cartesian_stiffness(self, q: np.ndarray | None = None) -> np.ndarray:
+        """(6, 6) stiffness of the joint servo at the TCP, SI, base frame, at ``q`` (default: now).
+
+        The servo's joint stiffness is ``M(q) w^2``; seen at the TCP of the redundant arm it is
+        the operational-space inertia times ``w^2``: ``K = (J M^-1 J^T)^-1 w^2``. Rows/columns are
+        [x, y, z, rx, ry, rz]: N/m, N/rad (= N m/m) and N m/rad. Its off-diagonal terms couple z
+        with tilt (``docs/sim3d.md``, flat presses).
+        """
+        q = self.joint_positions() if q is None else np.asarray(q, float)
+        _, _, J = self.kin.jacobian(q)
+        M = np.array(self.bc.calculateMassMatrix(self.robot, [float(v) for v in q])) / units.LENGTH_SCALE ** 2
+        return np.linalg.inv(J @ np.linalg.solve(M, J.T)) * self.spec.servo_bandwidth ** 2
 
     def solve_ik(self, pos: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, float]:
         return self.kin.inverse(pos, rot, self.q_cmd, q_rest=self.q_rest)
@@ -567,10 +614,12 @@ class InsertionSim:
             self._servo_substep(q0 + (k / substeps) * (q1 - q0), qd)
             step()
             self.true_wrench = self._true_external_wrench()
-            self.sensor.update(self.true_wrench)
-            pen = self._penetration()
+            self.sensor.raw(self.true_wrench)  # the tared value is read once, after the loop
+            pen, pen_top = self._penetration()
             if pen > self.max_penetration:
                 self.max_penetration = pen
+            if pen_top > self.max_top_penetration:
+                self.max_top_penetration = pen_top
         self.q_cmd = q1
         self.wrench = self.sensor.value.copy()
 
