@@ -1047,7 +1047,9 @@ claims:
     note: >-
       The strong reading of the condition: below mu D the contact forces *can* point at each
       other inside both friction cones, so a wedge is possible, not forced. Per episode with
-      measured lambda < 1: 1 if the tip advances less than slide_mm after the tilt is freed.
+      measured lambda < 1: 1 if the tip advances less than slide_mm after the tilt is freed, at
+      the main release damping (rot_damping). The outcome depends on that open choice; notebook
+      00 section 2 shows the pushes released ten times more slowly beside these.
   - id: w.jamming.inside_slides
     notebook: "00"
     source: "Whitney (1982), jamming diagram"

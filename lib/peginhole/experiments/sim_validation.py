@@ -51,7 +51,7 @@ class Config(NotebookConfig):
 
     seeds: int = bounded(5, 1, 20)
     """seeds of the compliance-centre runs (each draws the directions of the initial error)"""
-    wedging_reps: int = bounded(2, 1, 20)
+    wedging_reps: int = bounded(1, 1, 20)
     """repetitions of each wedging push, each with its own sensor noise"""
     hole_depth_mm: float = bounded(40.0, 10.0, 40.0)
     """depth of the blind hole of every section [mm]"""
@@ -75,6 +75,9 @@ class Config(NotebookConfig):
     """commanded lambda = l/(mu D) of the wedging pushes (one below 1, one above)"""
     rot_damping: float = bounded(3.0, 0.01, 1e4)
     """damping of the freed rotations [Nm s/rad] (admittance about the tip)"""
+    rot_damping_check: float = bounded(30.0, 0.01, 1e4)
+    """a second release damping [Nm s/rad], one push per cell: does the outcome depend on how fast the
+    tilt is let go (an open choice)?"""
     release_steps: int = bounded(80, 10, 2000)
     """control steps of the push with the rotation freed"""
     jam_friction: float = bounded(0.3, 0.05, 1.5)
@@ -102,7 +105,7 @@ class Config(NotebookConfig):
     rcc_goal_mm: float = bounded(10.0, 2.0, 40.0)
     """tip depth [mm] that counts as inserted in the compliance-centre runs"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "wedging_reps": 1, "clearances_mm": [1.0, 0.04], "twopoint_depths_mm": [5.0, 12.0],
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "clearances_mm": [1.0, 0.04], "twopoint_depths_mm": [5.0, 12.0],
                                        "frictions": [0.5], "jam_fx_units": [-1.5, 0.5],
                                        "jam_side_units": [-0.5, 2.0], "max_steps": 150, "release_steps": 60,
                                        "rcc_steps": 100}
@@ -236,21 +239,25 @@ def wedging_clearance_mm(l_mm: float) -> float:
 
 
 def wedging_tasks(cfg: Config) -> list[dict]:
-    """One task per (friction, lambda, repetition)."""
+    """One task per (friction, lambda, repetition), and one per (friction, lambda) released with the
+    second damping ``rot_damping_check``."""
     out = []
     for mu in cfg.frictions:
         for lam in cfg.wedging_lambdas:
             l_mm = lam * mu * PEG_DIAMETER_MM
-            out += [{"friction": mu, "lambda_cmd": lam, "rep": rep, "clearance_mm": wedging_clearance_mm(l_mm)}
-                    for rep in range(cfg.wedging_reps)]
+            c = wedging_clearance_mm(l_mm)
+            out += [{"friction": mu, "lambda_cmd": lam, "rep": rep, "clearance_mm": c,
+                     "rot_damping": cfg.rot_damping, "check": False} for rep in range(cfg.wedging_reps)]
+            out.append({"friction": mu, "lambda_cmd": lam, "rep": 0, "clearance_mm": c,
+                        "rot_damping": cfg.rot_damping_check, "check": True})
     return out
 
 
 def wedging_episode(seed: int, tasks: list[dict], hole_depth_mm: float, force: float,
-                    max_steps: int, release_steps: int, rot_damping: float, slide_mm: float) -> dict:
+                    max_steps: int, release_steps: int, slide_mm: float) -> dict:
     """Section 2, one task: push into two-point contact with the tilt held (as in section 1),
     read the contact depth l and lambda = l/(mu D) at the measured tilt, then free the tilt
-    (admittance about the tip with damping ``rot_damping``) and keep pushing. Frees itself when
+    (admittance about the tip with the task's damping ``rot_damping``) and keep pushing. Frees itself when
     the tip advances at least ``slide_mm`` (or reaches the floor). Noisy sensor, seeded by the
     repetition."""
     t = tasks[seed]
@@ -264,7 +271,7 @@ def wedging_episode(seed: int, tasks: list[dict], hole_depth_mm: float, force: f
         info, steps, stalled, _ = push_to_stall(env, info, force, max_steps, free_until_mm=FREE_FRACTION * z_cmd)
         th0, z0 = tilt_of(info), info["depth_mm"]
         l_meas = contact_length(z0, th0, c, 0.5 * d)
-        B = [FORCE_DAMPING, FORCE_DAMPING, FORCE_DAMPING, rot_damping, rot_damping, HELD]
+        B = [FORCE_DAMPING, FORCE_DAMPING, FORCE_DAMPING, t["rot_damping"], t["rot_damping"], HELD]
         ctl = AdmittanceController(VIRTUAL_MASS, B, env.substeps * env.sim.spec.physics_dt)
         target = np.array([0.0, 0.0, force, 0.0, 0.0, 0.0])
         for _ in range(release_steps):

@@ -59,12 +59,18 @@ def two_point_depths(rows: Sequence[Mapping], *, chamfer_m: float, rho_m: float,
 
 def wedging(rows: Sequence[Mapping], *, slide_mm: float):
     """Tip advance after the tilt is freed against the measured lambda = l/(mu D), one marker
-    per friction coefficient; Whitney's wedging boundary at lambda = 1."""
+    per friction coefficient (filled: the second release damping); Whitney's wedging boundary at
+    lambda = 1."""
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     for i, mu in enumerate(sorted({r["friction"] for r in rows})):
-        mine = [r for r in rows if r["friction"] == mu]
-        ax.plot([r["lambda"] for r in mine], [r["advance_mm"] for r in mine], "os^v"[i % 4], ms=7, mfc="none",
-                label=f"mu = {mu:g}")
+        for check in (False, True):
+            mine = [r for r in rows if r["friction"] == mu and r.get("check", False) == check]
+            if not mine:
+                continue
+            damping = mine[0]["rot_damping"]
+            ax.plot([r["lambda"] for r in mine], [r["advance_mm"] for r in mine], "os^v"[i % 4], ms=7,
+                    mfc=f"C{i}" if check else "none", color=f"C{i}",
+                    label=f"mu = {mu:g}, release damping {damping:g} Nm s/rad")
     ax.axvline(1.0, color="k", lw=1, ls="--", label="l = mu D (lambda = 1)")
     ax.axhline(slide_mm, color="0.5", lw=0.8, ls=":", label=f"frees itself: advance >= {slide_mm:g} mm")
     ax.axvspan(0, 1.0, color="0.85", alpha=0.5, lw=0)
