@@ -14,6 +14,8 @@ value passed explicitly (``-p seeds 3``) is kept.
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -36,8 +38,20 @@ def bounded(default: Any, lo: float | None = None, hi: float | None = None, *,
     return field(default=default, metadata=meta)
 
 
+def check_number(name: str, value: Any, *, integer: bool = False) -> None:
+    """Raise :class:`ParameterError` unless ``value`` is a finite real number (an integer when
+    ``integer``); ``True``/``False`` and strings are not numbers."""
+    kind = numbers.Integral if integer else numbers.Real
+    if isinstance(value, bool) or not isinstance(value, kind):
+        raise ParameterError(f"{name} = {value!r} must be {'an integer' if integer else 'a number'}")
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} = {value!r} must be finite")
+
+
 def check_range(name: str, value: float, lo: float | None = None, hi: float | None = None) -> None:
-    """Raise :class:`ParameterError` unless ``lo <= value <= hi`` (either bound optional)."""
+    """Raise :class:`ParameterError` unless ``value`` is a finite number with ``lo <= value <= hi``
+    (either bound optional)."""
+    check_number(name, value)
     if (lo is not None and value < lo) or (hi is not None and value > hi):
         raise ParameterError(f"{name} = {value!r} is out of range: allowed {_range_text(lo, hi)}")
 
@@ -68,6 +82,16 @@ def check_positive(name: str, value) -> None:
         raise ParameterError(f"{name} = {value!r} must be a positive number")
 
 
+def fixed_vector(x, name: str, n: int, what: str = "") -> "np.ndarray":
+    """``x`` as a new float array of shape ``(n,)`` with finite entries, or a one-line
+    :class:`ParameterError` naming it (``what`` lists the entries, e.g. ``"x, y, z"``)."""
+    a = finite_array(x, name)
+    if a.shape != (n,):
+        entries = f" ({what})" if what else ""
+        raise ParameterError(f"{name} must have shape ({n},){entries}, got shape {a.shape}")
+    return a.copy()
+
+
 def _range_text(lo: float | None, hi: float | None) -> str:
     if lo is not None and hi is not None:
         return f"[{lo}, {hi}]"
@@ -88,8 +112,7 @@ def _coerce(name: str, value: Any, annotation: Any) -> Any:
             raise ParameterError(f"{name} = {value!r} must be an integer")
         return value
     if annotation is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ParameterError(f"{name} = {value!r} must be a number")
+        check_number(name, value)
         return float(value)
     if annotation is str:
         if not isinstance(value, str):
@@ -120,9 +143,9 @@ class NotebookConfig:
     n_jobs: int = bounded(1, 1, 64)
     """processes for independent seeds inside this notebook (joblib/loky)"""
     out_dir: str = ""
-    """where claims and figures go; empty = results/ (full) or build/quick/results (quick)"""
+    """where claims and figures go; empty: results/ (full) or build/quick/results (quick)"""
     cache_dir: str = ""
-    """joblib cache for expensive stages; empty = .cache/joblib (full) or build/quick/cache"""
+    """joblib cache for expensive stages; empty: .cache/joblib (full) or build/quick/cache"""
 
     QUICK: ClassVar[dict[str, Any]] = {}
 
@@ -176,6 +199,46 @@ class NotebookConfig:
         return ", ".join(f"{k}={v}" for k, v in self.as_dict().items() if k not in skip)
 
 
+def field_docs(cls: type) -> dict[str, str]:
+    """The docstring written under each dataclass field of ``cls`` and its bases (read from the
+    source: Python keeps no attribute docstrings)."""
+    import ast
+    import inspect
+    import textwrap
+
+    docs: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        if klass is object or not dataclasses.is_dataclass(klass):
+            continue
+        body = ast.parse(textwrap.dedent(inspect.getsource(klass))).body[0].body
+        for node, after in zip(body, body[1:]):
+            if (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)
+                    and isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant)
+                    and isinstance(after.value.value, str)):
+                docs[node.target.id] = inspect.cleandoc(after.value.value)
+    return docs
+
+
+def parameters_cell(cls: type) -> str:
+    """The source of a notebook's ``parameters`` cell for config ``cls``: every field with its
+    default as a literal and, as its comment, the first line of the field's docstring."""
+    import json
+
+    docs = field_docs(cls)
+    defaults = cls()
+    lines = []
+    for f in dataclasses.fields(cls):
+        value = getattr(defaults, f.name)
+        literal = json.dumps(value) if isinstance(value, str) else repr(value)
+        if isinstance(value, tuple):
+            literal = repr(list(value))
+        summary = docs.get(f.name, "").splitlines()[0] if docs.get(f.name) else ""
+        if "=" in summary:  # papermill cannot parse a parameter line with "=" in its comment
+            raise ValueError(f"{cls.__name__}.{f.name}: the docstring's first line may not contain '='")
+        lines.append(f"{f.name} = {literal}" + (f"  # {summary}" if summary else ""))
+    return "\n".join(lines)
+
+
 def _check_metadata(name: str, value: Any, meta: Mapping[str, Any]) -> None:
     choices = meta.get("choices")
     if choices is not None:
@@ -193,4 +256,5 @@ def _check_metadata(name: str, value: Any, meta: Mapping[str, Any]) -> None:
         check_range(name, v, lo, hi)
 
 
-__all__ = ["NotebookConfig", "ParameterError", "bounded", "check_range", "field"]
+__all__ = ["NotebookConfig", "ParameterError", "bounded", "check_number", "check_range", "field", "finite_array",
+           "field_docs", "fixed_vector", "parameters_cell"]
