@@ -56,8 +56,8 @@ class Config(NotebookConfig):
     hole_depth_mm: float = bounded(40.0, 10.0, 40.0)
     """depth of the blind hole of every section [mm]"""
     twopoint_force_n: float = bounded(10.0, 1.0, 40.0)
-    """insertion force setpoint of the two-point pushes [N] (the smaller, the less the arm's
-    rotational compliance gives way)"""
+    """insertion force setpoint of the two-point pushes [N]
+    (the smaller, the less the arm's rotational compliance gives way)"""
     push_force_n: float = bounded(20.0, 1.0, 40.0)
     """insertion force setpoint of the wedging, jamming and compliance-centre pushes [N]"""
     max_steps: int = bounded(250, 50, 2000)
@@ -65,19 +65,20 @@ class Config(NotebookConfig):
     clearances_mm: list[float] = bounded([1.0, 0.2, 0.04, 0.02], 0.01, 3.0)
     """diametral clearances of the two-point contact section [mm]"""
     twopoint_depths_mm: list[float] = bounded([5.0, 10.0, 15.0, 20.0], 1.0, 30.0)
-    """two-point depths l [mm] that set the commanded tilts (the theory's tilt for each l)"""
+    """two-point depths l [mm] that set the commanded tilts
+    (the theory's tilt for each l)"""
     lever_max_mm: float = bounded(0.1, 0.001, 10.0)
-    """the depth claims use the episodes whose prediction a contact penetration delta moves by at
-    most this much, 2 delta / tan(tilt) <= lever_max_mm [mm] (the claims' tolerance)"""
+    """largest penetration lever 2 delta / tan(tilt) of an episode in the depth claims [mm]
+    (the claims' tolerance: a contact penetration delta may move the prediction by at most this)"""
     frictions: list[float] = bounded([0.2, 0.5], 0.05, 1.5)
     """Coulomb coefficients of the wedging section (SimSpec.friction)"""
     wedging_lambdas: list[float] = bounded([0.5, 1.6], 0.05, 10.0)
-    """commanded lambda = l/(mu D) of the wedging pushes (one below 1, one above)"""
+    """commanded lambda, l/(mu D), of the wedging pushes (one below 1, one above)"""
     rot_damping: float = bounded(3.0, 0.01, 1e4)
     """damping of the freed rotations [Nm s/rad] (admittance about the tip)"""
     rot_damping_check: float = bounded(30.0, 0.01, 1e4)
-    """a second release damping [Nm s/rad], one push per cell: does the outcome depend on how fast the
-    tilt is let go (an open choice)?"""
+    """a second release damping [Nm s/rad], one push per cell
+    (does the outcome depend on how fast the tilt is let go, an open choice?)"""
     release_steps: int = bounded(80, 10, 2000)
     """control steps of the push with the rotation freed"""
     jam_friction: float = bounded(0.3, 0.05, 1.5)
@@ -87,13 +88,14 @@ class Config(NotebookConfig):
     jam_clearance_mm: float = bounded(1.0, 0.02, 3.0)
     """clearance of the jamming section [mm]"""
     jam_fx_units: list[float] = bounded([-1.5, -0.5, 0.5, 1.5], -10.0, 10.0)
-    """grid of applied u = mu F_x/F_z (the parallelogram spans -1 <= u <= 1)"""
+    """grid of applied u, mu F_x/F_z (the parallelogram spans -1 to 1)"""
     jam_side_units: list[float] = bounded([-2.0, -0.5, 0.5, 2.0], -10.0, 10.0)
-    """grid of s, applied M/(r F_z) = -(1 + lambda) u + s lambda (the two-point lines are s = -1, +1)"""
+    """grid of s, the position between the two-point lines (-1 and +1 on them)
+    (applied M/(r F_z) is -(1 + lambda) u + s lambda)"""
     jam_steps: int = bounded(120, 10, 2000)
     """control steps with the applied wrench of one grid point"""
     slide_mm: float = bounded(1.0, 0.05, 10.0)
-    """a grid point or a release counts as sliding when the tip advances at least this [mm]"""
+    """advance of the tip that counts as sliding in [mm] (grid points and releases)"""
     rcc_clearance_mm: float = bounded(0.1, 0.02, 3.0)
     """clearance of the compliance-centre section [mm]"""
     rcc_offset_mm: float = bounded(0.6, 0.0, 1.0)
