@@ -410,3 +410,15 @@ def twopoint_residuals(rows: list[dict], lever_max_mm: float | None = None) -> d
             "penetration_lever": np.array([penetration_lever_mm(r) for r in pts]),
             "tilt_deg": np.array([r["tilt_deg"] for r in pts])}
 
+
+def write_rows(path, rows: list[dict]) -> None:
+    """The episodes of one section as a CSV table (one row per episode), for readers to load."""
+    import csv
+
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+

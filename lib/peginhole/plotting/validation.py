@@ -61,7 +61,7 @@ def wedging(rows: Sequence[Mapping], *, slide_mm: float):
     """Tip advance after the tilt is freed against the measured lambda = l/(mu D), one marker
     per friction coefficient (filled: the second release damping); Whitney's wedging boundary at
     lambda = 1."""
-    fig, ax = plt.subplots(figsize=(6.5, 3.8))
+    fig, ax = plt.subplots(figsize=(8.5, 3.8))
     for i, mu in enumerate(sorted({r["friction"] for r in rows})):
         for check in (False, True):
             mine = [r for r in rows if r["friction"] == mu and r.get("check", False) == check]
@@ -78,7 +78,7 @@ def wedging(rows: Sequence[Mapping], *, slide_mm: float):
     ax.set_xlim(0, max(2.0, 1.1 * max(r["lambda"] for r in rows)))
     ax.set_xlabel("measured lambda = l / (mu D) at the two-point stall")
     ax.set_ylabel("tip advance with the tilt freed [mm]")
-    ax.legend(frameon=False, fontsize=8)
+    ax.legend(frameon=False, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title("wedging: pushes with the tilt freed", fontsize=9)
     fig.tight_layout()
     return fig
