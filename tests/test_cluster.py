@@ -102,7 +102,7 @@ def test_targets_table_uses_the_smallest_recorded_run_and_names_empty_notebooks(
 
     nbs = discover()
     timings = {"01_search_mlp": 600.0, "03_gvf_fldvtsp": 2.0, "_machine": "2 cores",
-               "_collection": {"seconds": 1860.0, "jobs": 2},
+               "_collection": {"seconds": 1860.0, "jobs": 2, "notebooks": sorted(nbs)},
                "_runs": {"01+02+04": {"seconds": 1500.0, "jobs": 2, "machine": "2 cores"}}}
     claims = {"claims": {"a": {"notebook": "03", "n": 0}, "b": {"notebook": "01", "n": 5}}}
     text = targets_markdown(timings, claims, nbs)
@@ -111,7 +111,7 @@ def test_targets_table_uses_the_smallest_recorded_run_and_names_empty_notebooks(
     assert "25.0 min (2 notebooks at a time, 2 cores) | yes |" in rows[1]
     del timings["_runs"]
     rows = [line for line in targets_markdown(timings, claims, nbs).splitlines() if line.startswith("| ")]
-    assert "run together with 03_gvf_fldvtsp (0.0 min)) | no |" in rows[-1]
+    assert "run together with " in rows[-1] and "03_gvf_fldvtsp (0.0 min)) | no |" in rows[-1]
 
 
 @pytest.mark.notebooks

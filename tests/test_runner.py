@@ -13,11 +13,11 @@ from peginhole.run import Run
 from peginhole.runner import (RunnerError, clear_caches, discover, make_plan, parse_value,
                               reproduce)
 
-EXPECTED = {"01": "01_search_mlp", "02": "02_fuzzy_q_insert", "03": "03_gvf_fldvtsp",
+EXPECTED = {"00": "00_sim_validation", "01": "01_search_mlp", "02": "02_fuzzy_q_insert", "03": "03_gvf_fldvtsp",
             "04": "04_passive_compliance"}
 
 
-def test_the_four_notebooks_are_discovered():
+def test_the_five_notebooks_are_discovered():
     assert {k: p.stem for k, p in discover().items()} == EXPECTED
 
 
@@ -100,7 +100,7 @@ def test_cli_reports_bad_command_lines_in_one_line():
     out = subprocess.run([sys.executable, "-m", "peginhole", "reproduce", "--only", "09"],
                          capture_output=True, text=True)
     assert out.returncode == 2
-    assert out.stderr.strip() == "error: --only 09: no such notebook (have 01, 02, 03, 04)"
+    assert out.stderr.strip() == "error: --only 09: no such notebook (have 00, 01, 02, 03, 04)"
 
 
 def test_cached_stage_is_computed_once_and_fresh_clears_it(tmp_path):
@@ -175,8 +175,10 @@ def test_readme_block_shows_each_notebook_and_the_whole_collection(tmp_path):
 
     from peginhole.runner import README_END, README_START, update_readme
 
+    every = sorted(discover())
     (tmp_path / "timings.json").write_text(json.dumps(
-        {"01_a": 120.0, "02_b": 60.0, "_machine": "2 cores", "_collection": {"seconds": 150.0, "jobs": 2}}))
+        {"01_a": 120.0, "02_b": 60.0, "_machine": "2 cores",
+         "_collection": {"seconds": 150.0, "jobs": 2, "notebooks": every}}))
     (tmp_path / "REPORT.md").write_text("# Report\n\nbody line\n\n## p1: x\n\n![f](figures/a.png)\n")
     readme = tmp_path / "README.md"
     readme.write_text(f"intro\n{README_START}\nold\n{README_END}\ntail\n")
@@ -186,6 +188,12 @@ def test_readme_block_shows_each_notebook_and_the_whole_collection(tmp_path):
     assert "**2.5 min** wall" in text and "2 notebooks at a time" in text
     assert "old" not in text and text.startswith("intro\n") and text.endswith("tail\n")
     assert "](results/figures/a.png)" in text and "### p1: x" in text
+    # a whole-collection time from before a notebook was added says nothing about today's collection
+    (tmp_path / "timings.json").write_text(json.dumps(
+        {"01_a": 120.0, "_collection": {"seconds": 150.0, "jobs": 2, "notebooks": every[:-1]}}))
+    update_readme(readme, tmp_path)
+    text = readme.read_text()
+    assert "**2.5 min** wall" not in text and "has not been regenerated in one run yet" in text
 
 
 def test_runs_at_the_papers_budgets_record_their_wall_time_for_the_targets(tmp_path, monkeypatch):

@@ -287,8 +287,9 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
         timings.setdefault("_runs", {})[run_key] = {
             "seconds": round(wall, 1), "jobs": None if plan.scheduler else plan.jobs, "machine": machine,
             "date": time.strftime("%Y-%m-%d")}
-        if set(plan.notebooks) == set(discover()):
-            timings["_collection"] = {"seconds": round(wall, 1), "jobs": plan.jobs}  # the whole collection
+        if set(plan.notebooks) == set(discover()):  # the whole collection, and which notebooks it had
+            timings["_collection"] = {"seconds": round(wall, 1), "jobs": plan.jobs,
+                                      "notebooks": sorted(plan.notebooks)}
     _write_timings(plan.results_dir, timings, machine)
     print(f"peginhole: wrote {paths.relative(claims_json)} and {paths.relative(report)}", flush=True)
     if plan.in_place and not failed:
@@ -319,13 +320,21 @@ def _measured_run(timings: dict[str, Any], needed: set[str], every: set[str]) ->
     """The recorded run (``_runs``, or ``_collection`` for every notebook) that contains the
     notebooks ``needed`` with the fewest others; ``(key, entry)``."""
     runs = dict(timings.get("_runs", {}))
-    if "_collection" in timings and "+".join(sorted(every)) not in runs:
-        runs["+".join(sorted(every))] = timings["_collection"]
+    whole = _current_collection(timings, every)
+    if whole and "+".join(sorted(every)) not in runs:
+        runs["+".join(sorted(every))] = whole
     fits = [(len(k.split("+")), k) for k in runs if needed <= set(k.split("+"))]
     if not fits:
         return None
     key = min(fits)[1]
     return key, runs[key]
+
+
+def _current_collection(timings: dict[str, Any], every: set[str]) -> dict | None:
+    """The recorded whole-collection run, if it ran the notebooks the collection has now (a run
+    from before a notebook was added says nothing about today's collection)."""
+    whole = timings.get("_collection")
+    return whole if whole and set(whole.get("notebooks", ())) == every else None
 
 
 def targets_markdown(timings: dict[str, Any], claims: dict[str, Any] | None = None,
@@ -395,11 +404,14 @@ def update_readme(readme: Path, results_dir: Path) -> None:
              "| notebook | full run |", "|---|---|"]
     for nb in sorted(k for k in timings if not k.startswith("_")):
         lines.append(f"| `{nb}` | {timings[nb] / 60:.1f} min |")
-    whole = timings.get("_collection")
+    whole = _current_collection(timings, set(discover()))
     if whole:
         lines += ["", f"The whole collection, {whole['jobs']} notebooks at a time sharing the cores: "
                   f"**{whole['seconds'] / 60:.1f} min** wall (a notebook's time above is measured while it shared "
                   "the cores with another)."]
+    else:
+        lines += ["", "The whole collection as it is now has not been regenerated in one run yet; each time above "
+                  "is the notebook's latest full run, measured while other work shared the cores."]
     report = (results_dir / "REPORT.md").read_text(encoding="utf-8")
     body = report.split("\n", 2)[2] if report.startswith("# ") else report
     body = re.sub(r"\]\((figures/)", r"](results/\1", body)
