@@ -7,9 +7,15 @@ in :mod:`peginhole.learn.fql`, the reward (eqs. 8-9, Table 2, Fig. 5) in
 :mod:`peginhole.learn.fuzzy_reward`. This module wires them into the paper's experiments:
 
 - :func:`rollout` -- one insertion episode with any damping policy ``policy(twist, wrench)``;
+- :func:`baseline_rollouts`, :func:`calibrate` -- the open choices set from the constant
+  controller's rollouts at run time: FQL input ranges (percentiles of the observed states),
+  the reward's force and moment scales (percentile of the step loads) and the neutral
+  initial q-values (mean reward / (1 - gamma));
+- :func:`best_fixed_damping` -- the best constant damping within the action set (coordinate
+  search), the ceiling a learner of this action set could reach;
 - :func:`train_and_evaluate_seed` -- one learning seed: FQL training from the fixed start
-  (Fig. 10), then the greedy policy and the constant controller over the tilt sweep
-  (Figs. 11-12);
+  (Fig. 10) with greedy evaluation episodes kept apart, then the greedy policy, the constant
+  controller and the best fixed damping over the tilt sweep (Figs. 11-12);
 - :func:`damping_sweep` -- constant damping scaled around the baseline: steps and peak force
   (the damping-unit check);
 - :func:`convergence_episode`, :func:`early_late` -- the Fig. 10 claim tests.
@@ -24,17 +30,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 
 import peginhole  # noqa: F401  (registers the envs)
+from peginhole.axes import AXES
 from peginhole.config import NotebookConfig, ParameterError, bounded
 from peginhole.envs.impedance import VariableImpedanceWrapper, paper_gains_to_si
-from peginhole.learn.fql import DIRECTIONS, DirectionalFQL, state_inputs
-from peginhole.learn.fuzzy_reward import FuzzyReward, fig5_inputs
+from peginhole.learn.fql import DirectionalFQL, linear_epsilon, percentile_ranges, state_inputs
+from peginhole.learn.fuzzy_reward import GRADE_CENTRES, FuzzyReward, fig5_inputs
 from peginhole.seeding import seed_everything
 
 # paper values used for annotations only (the ledger reads data/paper_claims.yaml)
@@ -44,18 +51,10 @@ PAPER_CONVERGENCE = 160  # [episodes] Fig. 10
 PAPER_STEPS_REDUCTION = 0.18
 PAPER_REWARD_INCREASE = 0.21
 
-# FQL input ranges per direction, (V, F) in SI: chosen from the constant-damping rollouts of
-# this simulator (the paper's were "determined according to prior knowledge"); inputs outside
-# are clipped to the end sets.
-INPUT_RANGES = {
-    "x": [(-0.02, 0.02), (-20.0, 20.0)],  # [m/s], [N]
-    "y": [(-0.02, 0.02), (-20.0, 20.0)],
-    "z": [(-0.06, 0.02), (0.0, 40.0)],  # moving down is V_z < 0; the plate pushes up, F_z > 0
-    "rx": [(-0.2, 0.2), (-1.0, 1.0)],  # [rad/s], [N m]
-    "ry": [(-0.2, 0.2), (-1.0, 1.0)],
-    "rz": [(-0.2, 0.2), (-1.0, 1.0)],
-}
-INPUT_NAMES = {d: (f"V_{d}", ("F_" if d in "xyz" else "M_") + d[-1]) for d in DIRECTIONS}
+# The FQL input ranges, the reward's force and moment scales and the initial q-values are not
+# typed here: :func:`calibrate` sets them at run time from the constant controller's rollouts
+# (the paper's were "determined according to prior knowledge").
+INPUT_NAMES = {d: (f"V_{d}", ("F_" if d in "xyz" else "M_") + d[-1]) for d in AXES}
 
 
 @dataclass
@@ -64,8 +63,8 @@ class Config(NotebookConfig):
 
     seeds: int = bounded(5, 1, 50)
     """independent learning seeds (0, 1, ..., seeds-1); every mean and CI is over these"""
-    episodes: int = bounded(160, 4, 2000)
-    """FQL training episodes per seed (paper: converged after ~160)"""
+    episodes: int = bounded(240, 4, 2000)
+    """FQL training episodes per seed (paper: converged after ~160; 1.5 x that shows where the curve settles)"""
     k_max: int = bounded(50, 5, 500)
     """maximum assembly steps per episode (paper: 50)"""
     hold_steps: int = bounded(4, 1, 50)
@@ -100,12 +99,30 @@ class Config(NotebookConfig):
     """beta of eq. 6 (paper: 0.3)"""
     discount: float = bounded(0.5, 0.0, 0.99)
     """gamma of eq. 7 (paper: 0.5)"""
-    epsilon: float = bounded(0.1, 0.0, 1.0)
-    """exploration probability of each rule, standard meaning (paper: not stated)"""
-    force_max_n: float = bounded(30.0, 1.0, 500.0)
-    """force graded VB by the reward's Table 2 (b) [N]"""
-    moment_max_nm: float = bounded(3.0, 0.01, 50.0)
-    """moment graded VB by the reward's Table 2 (b) [N m]"""
+    epsilon_start: float = bounded(0.2, 0.0, 1.0)
+    """exploration probability of each rule in the first training episode, standard meaning (paper: not stated)"""
+    explore_fraction: float = bounded(0.5, 0.01, 1.0)
+    """exploration falls linearly from epsilon_start to 0 over this fraction of the training episodes, then stays 0"""
+    q_init: str = bounded("neutral", choices=("neutral", "zero"))
+    """initial q-values: "neutral" = each direction's mean baseline reward / (1 - discount); "zero" = optimistic"""
+    calibration_runs: int = bounded(4, 1, 50)
+    """constant-controller rollouts from the training start that set the ranges, scales and q0 below"""
+    input_percentiles: list[float] = bounded([5.0, 95.0], 0.0, 100.0)
+    """FQL input ranges: outer set centres at these percentiles of the baseline's observed states [%]"""
+    load_percentile: float = bounded(99.0, 50.0, 100.0)
+    """reward force / moment graded VB: this percentile of the baseline's step-peak force / moment components [%]"""
+    eval_every: int = bounded(10, 1, 1000)
+    """training episodes between greedy evaluation episodes (no exploration, no learning)"""
+    ceiling_seeds: int = bounded(2, 1, 20)
+    """sensor-noise seeds per candidate in the search for the best fixed damping of the action set"""
+    sensitivity_seeds: int = bounded(3, 1, 20)
+    """learning seeds per setting of the sensitivity study"""
+    sensitivity_episodes: int = bounded(60, 4, 2000)
+    """training episodes per run of the sensitivity study (a reduced budget)"""
+    sensitivity_betas: list[float] = bounded([0.1, 0.03], 1e-3, 1.0)
+    """learning rates tried beside the paper's in the sensitivity study"""
+    sensitivity_epsilon: float = bounded(0.1, 0.0, 1.0)
+    """the constant exploration rate tried instead of the schedule in the sensitivity study"""
     sweep_scale: list[float] = bounded([0.5, 2 / 3, 0.8, 1.0, 4 / 3, 2.0], 0.05, 20.0)
     """factors on the constant baseline for the damping-unit sweep"""
     window: int = bounded(10, 2, 200)
@@ -125,9 +142,11 @@ class Config(NotebookConfig):
     render_gif: bool = True
     """write an animated GIF of one learned insertion"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 4, "tilt_sweep_deg": [8.0], "goal_depth_mm": 12.0,
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 6, "tilt_sweep_deg": [8.0], "goal_depth_mm": 12.0,
                                        "k_max": 20, "sweep_scale": [1.0], "window": 2, "entire_tasks": 2,
-                                       "search_grid_mm": 2.0, "entire_range_mm": 4.0, "max_search_steps": 30}
+                                       "search_grid_mm": 2.0, "entire_range_mm": 4.0, "max_search_steps": 30,
+                                       "calibration_runs": 2, "eval_every": 3, "ceiling_seeds": 1,
+                                       "sensitivity_seeds": 1, "sensitivity_episodes": 4, "sensitivity_betas": [0.1]}
 
     def check(self) -> None:
         if self.new_tilt_deg <= self.train_tilt_deg:
@@ -145,6 +164,12 @@ class Config(NotebookConfig):
         for name in ("action_scale_rot", "action_scale_trans"):
             if len(getattr(self, name)) < 2:
                 raise ParameterError(f"{name} needs at least two factors (one action is no choice)")
+        if len(self.input_percentiles) != 2 or not self.input_percentiles[0] < self.input_percentiles[1]:
+            raise ParameterError(f"input_percentiles = {self.input_percentiles!r} must be two increasing "
+                                 "percentiles [lo, hi]")
+        if 2 * self.window > self.sensitivity_episodes:
+            raise ParameterError(f"window = {self.window} needs sensitivity_episodes >= {2 * self.window} "
+                                 "(an early and a late window)")
 
     # ---------------------------------------------------------------- derived
     def settings(self) -> Settings:
@@ -154,8 +179,22 @@ class Config(NotebookConfig):
                         constant_b=tuple(self.constant_b),
                         action_scale=(tuple(self.action_scale_trans), tuple(self.action_scale_rot)),
                         inertia=self.inertia, lever=self.lever_m, learning_rate=self.learning_rate,
-                        discount=self.discount, epsilon=self.epsilon, force_max=self.force_max_n,
-                        moment_max=self.moment_max_nm)
+                        discount=self.discount, epsilon_start=self.epsilon_start,
+                        explore_fraction=self.explore_fraction, q_init=self.q_init, eval_every=self.eval_every)
+
+    def sensitivity_arms(self, settings: Settings) -> dict[str, Settings]:
+        """The settings of the sensitivity study (calibrated ``settings`` = this config's
+        defaults), one open choice changed at a time: the learning rate, the schedule, q0."""
+        arms = {"defaults": settings}
+        for beta in self.sensitivity_betas:
+            arms[f"beta {beta:g}"] = replace(settings, learning_rate=float(beta))
+        arms[f"constant eps {self.sensitivity_epsilon:g}"] = replace(
+            settings, epsilon_schedule="constant", epsilon_start=float(self.sensitivity_epsilon))
+        arms["q0 = 0 (optimistic)"] = replace(settings, q_init="zero")
+        if settings.q_init == "zero":
+            arms["q0 neutral"] = replace(settings, q_init="neutral")
+            del arms["q0 = 0 (optimistic)"]
+        return arms
 
 
 @dataclass(frozen=True)
@@ -175,9 +214,29 @@ class Settings:
     lever: float = 0.1  # [m]
     learning_rate: float = 0.3
     discount: float = 0.5
-    epsilon: float = 0.1
-    force_max: float = 30.0  # [N]
-    moment_max: float = 3.0  # [N m]
+    epsilon_start: float = 0.2
+    explore_fraction: float = 0.5
+    epsilon_schedule: str = "linear"  # "linear" (ends at explore_fraction) or "constant" (epsilon_start always)
+    q_init: str = "neutral"  # "neutral" (q_neutral) or "zero"
+    eval_every: int = 10  # [episodes] between greedy evaluation episodes
+    force_max: float = 30.0  # [N] placeholder until calibrate()
+    moment_max: float = 3.0  # [N m] placeholder until calibrate()
+    input_ranges: tuple | None = None  # calibrate(): per direction ((V lo, V hi), (F lo, F hi)), SI
+    q_neutral: tuple | None = None  # calibrate(): per direction mean baseline reward / (1 - discount)
+
+    @property
+    def calibrated(self) -> bool:
+        return self.input_ranges is not None and self.q_neutral is not None
+
+    def epsilon(self, episode: int, episodes: int) -> float:
+        """The exploration rate of training episode ``episode`` (0-based) of ``episodes``."""
+        if self.epsilon_schedule == "constant":
+            return self.epsilon_start
+        return linear_epsilon(episode, episodes, self.epsilon_start, self.explore_fraction)
+
+    def baseline_index(self, i: int) -> int:
+        """Index of the baseline damping (factor closest to 1) in direction ``i``'s action set."""
+        return int(np.argmin(np.abs(self.scales(i) - 1.0)))
 
     def constant_si(self) -> np.ndarray:
         """The baseline damping in SI [N s/m x3, N m s/rad x3]."""
@@ -190,11 +249,11 @@ class Settings:
     def action_sets(self) -> dict[str, np.ndarray]:
         """Each direction's damping action set, SI (paper numbers x lever^2 for rotations)."""
         b = self.constant_si()
-        return {d: b[i] * self.scales(i) for i, d in enumerate(DIRECTIONS)}
+        return {d: b[i] * self.scales(i) for i, d in enumerate(AXES)}
 
     def action_sets_paper(self) -> dict[str, np.ndarray]:
         """The same sets in the paper's numbers."""
-        return {d: self.constant_b[i] * self.scales(i) for i, d in enumerate(DIRECTIONS)}
+        return {d: self.constant_b[i] * self.scales(i) for i, d in enumerate(AXES)}
 
     def reward(self) -> FuzzyReward:
         return FuzzyReward(goal_depth=self.goal_depth, k_max=self.k_max, force_max=self.force_max,
@@ -210,22 +269,29 @@ def make_env(settings: Settings, *, render: bool = False) -> VariableImpedanceWr
                      max_steps=s.k_max * s.hold_steps + 1, force_limit_n=s.force_limit,
                      torque_limit_nm=s.torque_limit, render_mode="rgb_array" if render else None)
     sets = s.action_sets()
-    lo = np.minimum([sets[d].min() for d in DIRECTIONS], s.constant_si())
-    hi = np.maximum([sets[d].max() for d in DIRECTIONS], s.constant_si())
+    lo = np.minimum([sets[d].min() for d in AXES], s.constant_si())
+    hi = np.maximum([sets[d].max() for d in AXES], s.constant_si())
     return VariableImpedanceWrapper(inner, inertia=paper_gains_to_si(s.inertia, s.lever), damping_range=(lo, hi),
                                     target_wrench=(0.0, 0.0, s.force_target, 0.0, 0.0, 0.0),
                                     hold_steps=s.hold_steps, max_steps=s.k_max)
 
 
 def build_learner(settings: Settings, rng: np.random.Generator) -> DirectionalFQL:
-    """One FQL per direction (25 rules over its (V, F) pair, the direction's action set)."""
+    """One FQL per direction (25 rules over its (V, F) pair on the calibrated input ranges, the
+    direction's action set, q-values initialised per ``settings.q_init``). An untrained rule's
+    greedy action is the baseline damping, so the greedy policy before training is the
+    constant controller."""
     s = settings
+    if not s.calibrated:
+        raise ParameterError("settings are not calibrated: call calibrate(settings, baseline_rollouts(...)) first")
     sets = s.action_sets()
     learners = {}
-    for d in DIRECTIONS:
-        one = DirectionalFQL.build({d: INPUT_RANGES[d]}, rng=rng, actions=sets[d],
+    for i, d in enumerate(AXES):
+        q0 = s.q_neutral[i] if s.q_init == "neutral" else 0.0
+        one = DirectionalFQL.build({d: [tuple(r) for r in s.input_ranges[i]]}, rng=rng, actions=sets[d],
                                    input_names={d: INPUT_NAMES[d]}, learning_rate=s.learning_rate,
-                                   discount=s.discount, epsilon=s.epsilon)
+                                   discount=s.discount, epsilon=s.epsilon_start, q_init=q0,
+                                   default_action=s.baseline_index(i))
         learners[d] = one[d]
     return DirectionalFQL(learners)
 
@@ -243,6 +309,12 @@ class Episode:
     wrench: np.ndarray  # (periods, 6) wrench at the TCP every control period
     peak_force: float  # [N] largest |F| at the TCP
     peak_moment: float  # [N m] largest |M| at the TCP
+    states: np.ndarray  # (steps, 6, 2) the FQL state (V_j, F_j) at which each step's damping was chosen
+    step_peak: np.ndarray  # (steps, 6) largest |wrench component| of each step [N, N m]
+    step_delta: np.ndarray  # (steps,) downward translation of each step [m]
+    step_depth: np.ndarray  # (steps,) depth at the end of each step, clipped at 0 [m]
+    rewards: np.ndarray  # (steps, 6) reward r1 + r2 of each direction
+    contact_cost: float  # reward lost to the contact grade: sum over steps of mean_j [r2(VG contact) - r2]
     frames: list | None = None
 
 
@@ -263,10 +335,12 @@ def rollout(env: VariableImpedanceWrapper, policy: Callable[[np.ndarray], np.nda
         _, info = env.reset(seed=seed, options={"tilt_deg": (tilt_deg, 0.0), "offset_mm": (0.0, 0.0)})
     state = state_inputs(info["twist"], info["wrench_tcp"])
     depths, dampings, wrenches, frames = [info["depth_mm"]], [], [info["wrench_tcp"][None]], []
-    total = 0.0
+    states, peaks, deltas, step_depths, rewards = [], [], [], [], []
+    total = contact_cost = 0.0
     if render:
         frames.append(env.render())
     while True:
+        states.append(state)
         b = np.asarray(policy(state), dtype=float)
         _, _, terminated, truncated, info = env.step(b.astype(np.float32))
         k = info["steps"]
@@ -278,6 +352,13 @@ def rollout(env: VariableImpedanceWrapper, policy: Callable[[np.ndarray], np.nda
         if learner is not None:
             learner.update(r, state, terminal=bool(terminated))
         total += float(np.mean(r))
+        motion = reward.motion_grade(depth, info["step_mm"] * 1e-3)
+        contact_cost += float(np.mean(reward.combine(motion, GRADE_CENTRES[-1])
+                                      - reward.combine(motion, reward.contact_grade(force, moment))))
+        peaks.append(peak)
+        deltas.append(info["step_mm"] * 1e-3)
+        step_depths.append(depth)
+        rewards.append(r)
         depths.append(info["depth_mm"])
         dampings.append(info["damping"])
         wrenches.append(info["trace"]["wrench_tcp"])
@@ -289,57 +370,211 @@ def rollout(env: VariableImpedanceWrapper, policy: Callable[[np.ndarray], np.nda
     return Episode(steps=k, success=bool(info["success"]), unsafe=bool(info["unsafe"]), reward=total,
                    depth_mm=np.array(depths), damping=np.array(dampings), wrench=w,
                    peak_force=float(np.linalg.norm(w[:, :3], axis=1).max()),
-                   peak_moment=float(np.linalg.norm(w[:, 3:], axis=1).max()), frames=frames or None)
+                   peak_moment=float(np.linalg.norm(w[:, 3:], axis=1).max()), states=np.array(states),
+                   step_peak=np.array(peaks), step_delta=np.array(deltas), step_depth=np.array(step_depths),
+                   rewards=np.array(rewards), contact_cost=contact_cost, frames=frames or None)
 
 
-def constant_policy(settings: Settings, scale: float = 1.0) -> Callable[[np.ndarray], np.ndarray]:
-    b = settings.constant_si() * scale
+def constant_policy(settings: Settings, scale: float = 1.0, damping: Sequence[float] | None = None
+                    ) -> Callable[[np.ndarray], np.ndarray]:
+    """The constant controller: the baseline damping x ``scale``, or the SI ``damping`` given."""
+    b = settings.constant_si() * scale if damping is None else np.asarray(damping, dtype=float)
     return lambda state: b
 
 
 def _summary(ep: Episode, *, keep_trace: bool) -> dict[str, Any]:
     out = {"steps": ep.steps, "success": ep.success, "unsafe": ep.unsafe, "reward": ep.reward,
-           "peak_force": ep.peak_force, "peak_moment": ep.peak_moment,
+           "peak_force": ep.peak_force, "peak_moment": ep.peak_moment, "contact_cost": ep.contact_cost,
            "mean_damping": ep.damping.mean(axis=0)}
     if keep_trace:
         out.update(depth_mm=ep.depth_mm, damping=ep.damping, wrench=ep.wrench)
     return out
 
 
-# ---------------------------------------------------------------- one learning seed
-def train_and_evaluate_seed(seed: int, settings: Settings, episodes: int, train_tilt_deg: float,
-                            tilt_sweep_deg: Sequence[float]) -> dict[str, Any]:
-    """FQL training (Fig. 10) from the fixed start, then the greedy policy and the constant
-    controller from every tilt of the sweep (Figs. 11-12), all on one env seeded by ``seed``.
+# ---------------------------------------------------------------- the open choices, from the baseline
+def baseline_rollouts(settings: Settings, n: int, tilt_deg: float, seed: int) -> list[dict[str, np.ndarray]]:
+    """``n`` episodes of the constant controller from the training start, each with its own
+    sensor-noise seed (drawn from ``seed``): per step the FQL state, the step's peak wrench
+    components, its downward translation and depth, and its steps/success (for the reward)."""
+    rng = seed_everything(seed)
+    env = make_env(settings)
+    reward = settings.reward()
+    out = []
+    try:
+        for _ in range(int(n)):
+            ep = rollout(env, constant_policy(settings), reward, seed=int(rng.integers(2**31)), tilt_deg=tilt_deg)
+            out.append({"states": ep.states, "step_peak": ep.step_peak, "step_delta": ep.step_delta,
+                        "step_depth": ep.step_depth, "steps": ep.steps, "success": ep.success})
+    finally:
+        env.close()
+    return out
 
-    Returns plain arrays: per-episode ``train_steps``, ``train_reward``, ``train_success``;
-    the learned ``q`` tables; ``learned`` / ``constant`` dicts tilt -> episode summary (with
-    traces at the training tilt and the largest tilt).
+
+def calibrate(settings: Settings, rollouts: Sequence[dict[str, np.ndarray]], input_percentiles: Sequence[float],
+              load_percentile: float) -> Settings:
+    """``settings`` with the open choices set from the constant controller's ``rollouts``:
+
+    - FQL input ranges: per direction and input, the ``input_percentiles`` (lo, hi) of the
+      states the baseline visited (:func:`peginhole.learn.fql.percentile_ranges`);
+    - reward scales: ``force_max`` / ``moment_max`` (graded VB) = the ``load_percentile`` of the
+      step-peak magnitudes of the force / moment components over all baseline steps;
+    - neutral q0: per direction, the mean reward per step of the baseline under that reward,
+      divided by ``1 - discount`` (the value of a state if every step were an average step).
+    """
+    states = np.concatenate([r["states"] for r in rollouts])
+    peaks = np.concatenate([r["step_peak"] for r in rollouts])
+    lo, hi = input_percentiles
+    ranges = tuple(tuple(percentile_ranges(states[:, i, :], lo, hi, names=INPUT_NAMES[d]))
+                   for i, d in enumerate(AXES))
+    force_max = float(np.percentile(peaks[:, :3], load_percentile))
+    moment_max = float(np.percentile(peaks[:, 3:], load_percentile))
+    s = replace(settings, input_ranges=ranges, force_max=force_max, moment_max=moment_max)
+    rewards = np.concatenate([baseline_rewards(s, r) for r in rollouts])
+    return replace(s, q_neutral=tuple(float(v) for v in rewards.mean(axis=0) / (1.0 - s.discount)))
+
+
+def baseline_rewards(settings: Settings, rollout_record: dict[str, np.ndarray]) -> np.ndarray:
+    """The reward (steps, 6) of one recorded rollout under ``settings``' reward."""
+    reward = settings.reward()
+    r = rollout_record
+    force, moment = fig5_inputs(r["step_peak"])
+    out = reward.r2(r["step_depth"][:, None], r["step_delta"][:, None], force, moment)
+    if r["success"]:
+        out[-1] += reward.r1(int(r["steps"]))
+    return out
+
+
+def calibration_table(settings: Settings, rollouts: Sequence[dict[str, np.ndarray]],
+                      input_percentiles: Sequence[float]) -> str:
+    """Markdown: per direction, the calibrated input ranges beside the states' 0-100 % span,
+    and the fraction of baseline steps in which one rule has the largest firing strength."""
+    states = np.concatenate([r["states"] for r in rollouts])
+    lo, hi = input_percentiles
+    rows = [f"| direction | input | range ({lo:g}-{hi:g} %) | observed min .. max | unit |",
+            "|---|---|---|---|---|"]
+    for i, d in enumerate(AXES):
+        for k, name in enumerate(INPUT_NAMES[d]):
+            a, b = settings.input_ranges[i][k]
+            unit = ("m/s" if i < 3 else "rad/s") if k == 0 else ("N" if i < 3 else "N m")
+            rows.append(f"| {d} | {name} | {a:.3g} .. {b:.3g} | {states[:, i, k].min():.3g} .. "
+                        f"{states[:, i, k].max():.3g} | {unit} |")
+    return "\n".join(rows)
+
+
+def dominant_rule_share(settings: Settings, states: np.ndarray) -> dict[str, float]:
+    """Per direction, the fraction of ``states`` (n, 6, 2) in which the most frequent
+    strongest-firing rule is the strongest (1 = one rule does everything)."""
+    learner = build_learner(settings, np.random.default_rng(0))
+    out = {}
+    for i, d in enumerate(AXES):
+        top = np.array([int(np.argmax(learner[d].rule_base.firing(x))) for x in states[:, i, :]])
+        out[d] = float(np.bincount(top).max() / top.size)
+    return out
+
+
+# ---------------------------------------------------------------- the ceiling: best fixed damping
+def best_fixed_damping(settings: Settings, tilt_deg: float, seed: int, n_noise: int,
+                       max_passes: int = 3) -> dict[str, Any]:
+    """The best constant damping of the action set from the training start, by the learner's
+    objective (the accumulated reward of Fig. 10, mean over ``n_noise`` sensor-noise seeds).
+
+    Coordinate search: start from the baseline; for each direction in turn try its other
+    actions with the rest fixed and keep the best; repeat until a pass changes nothing (at
+    most ``max_passes``). Returns the chosen action indices, the damping in SI and paper
+    numbers, and every candidate tried (indices, mean reward, mean steps, mean peak |F|,
+    mean contact cost).
     """
     rng = seed_everything(seed)
+    noise = [int(rng.integers(2**31)) for _ in range(int(n_noise))]
+    sets, paper = settings.action_sets(), settings.action_sets_paper()
+    env = make_env(settings)
+    reward = settings.reward()
+    tried: dict[tuple, dict[str, float]] = {}
+
+    def score(idx: tuple) -> float:
+        if idx not in tried:
+            b = np.array([sets[d][j] for d, j in zip(AXES, idx)])
+            eps = [rollout(env, constant_policy(settings, damping=b), reward, seed=n, tilt_deg=tilt_deg) for n in noise]
+            tried[idx] = {"reward": float(np.mean([e.reward for e in eps])),
+                          "steps": float(np.mean([e.steps for e in eps])),
+                          "success": float(np.mean([e.success for e in eps])),
+                          "peak_force": float(np.mean([e.peak_force for e in eps])),
+                          "contact_cost": float(np.mean([e.contact_cost for e in eps]))}
+        return tried[idx]["reward"]
+
+    try:
+        best = tuple(settings.baseline_index(i) for i in range(6))
+        score(best)
+        for _ in range(max_passes):
+            changed = False
+            for i, d in enumerate(AXES):
+                for j in range(len(sets[d])):
+                    cand = best[:i] + (j,) + best[i + 1:]
+                    if score(cand) > score(best):
+                        best, changed = cand, True
+            if not changed:
+                break
+    finally:
+        env.close()
+    return {"index": best, "damping": np.array([sets[d][j] for d, j in zip(AXES, best)]),
+            "damping_paper": np.array([paper[d][j] for d, j in zip(AXES, best)]),
+            "tried": [{"index": k, **v} for k, v in tried.items()], "noise_seeds": noise}
+
+
+# ---------------------------------------------------------------- one learning seed
+def train_and_evaluate_seed(seed: int, settings: Settings, episodes: int, train_tilt_deg: float,
+                            tilt_sweep_deg: Sequence[float], ceiling_b: Sequence[float] | None = None
+                            ) -> dict[str, Any]:
+    """FQL training (Fig. 10) from the fixed start with the exploration schedule of
+    ``settings``; every ``settings.eval_every`` episodes (and after the last) one greedy
+    evaluation episode (no exploration, no learning, the same sensor-noise seed each time);
+    then the greedy policy, the constant controller and, if ``ceiling_b`` (SI) is given, that
+    fixed damping from every tilt of the sweep and the training tilt, all on one env seeded by
+    ``seed``.
+
+    Returns plain arrays: per-episode ``train_steps``, ``train_reward``, ``train_success``,
+    ``train_epsilon``; ``eval_episode`` (training episodes done before each greedy
+    evaluation), ``eval_steps``, ``eval_reward``; the learned ``q`` tables; ``learned`` /
+    ``constant`` / ``ceiling`` dicts tilt -> episode summary (with traces).
+    """
+    rng = seed_everything(seed)
+    eval_seed = int(rng.integers(2**31))  # same sensor noise for every evaluation and controller
     learner = build_learner(settings, np.random.default_rng([seed, 1]))
     reward = settings.reward()
     env = make_env(settings)
     try:
-        steps, rewards, success = [], [], []
+        steps, rewards, success, eps = [], [], [], []
+        ev_at, ev_steps, ev_reward = [], [], []
+
+        def evaluate(done: int) -> None:
+            ep = rollout(env, learner.greedy, reward, seed=eval_seed, tilt_deg=train_tilt_deg)
+            ev_at.append(done)
+            ev_steps.append(ep.steps)
+            ev_reward.append(ep.reward)
+
         for e in range(episodes):
+            if e % settings.eval_every == 0:
+                evaluate(e)
+            learner.epsilon = settings.epsilon(e, episodes)
             ep = rollout(env, learner.act, reward, seed=int(rng.integers(2**31)), tilt_deg=train_tilt_deg,
                          learner=learner)
             steps.append(ep.steps)
             rewards.append(ep.reward)
             success.append(ep.success)
-        eval_seed = int(rng.integers(2**31))  # same sensor noise for both controllers
+            eps.append(learner.epsilon)
+        evaluate(episodes)
         tilts = sorted(set(float(t) for t in tilt_sweep_deg) | {float(train_tilt_deg)})
-        learned, constant = {}, {}
-        for t in tilts:
-            learned[t] = _summary(rollout(env, learner.greedy, reward, seed=eval_seed, tilt_deg=t), keep_trace=True)
-            constant[t] = _summary(rollout(env, constant_policy(settings), reward, seed=eval_seed, tilt_deg=t),
-                                   keep_trace=True)
+        controllers = {"learned": learner.greedy, "constant": constant_policy(settings)}
+        if ceiling_b is not None:
+            controllers["ceiling"] = constant_policy(settings, damping=ceiling_b)
+        evals = {name: {t: _summary(rollout(env, pol, reward, seed=eval_seed, tilt_deg=t), keep_trace=True)
+                        for t in tilts} for name, pol in controllers.items()}
     finally:
         env.close()
     return {"train_steps": np.array(steps), "train_reward": np.array(rewards),
-            "train_success": np.array(success), "q": learner.q_tables(), "learned": learned,
-            "constant": constant}
+            "train_success": np.array(success), "train_epsilon": np.array(eps),
+            "eval_episode": np.array(ev_at), "eval_steps": np.array(ev_steps), "eval_reward": np.array(ev_reward),
+            "q": learner.q_tables(), **evals}
 
 
 def damping_sweep(settings: Settings, scales: Sequence[float], tilt_deg: float, seed: int = 0) -> dict[str, Any]:
@@ -362,7 +597,7 @@ def damping_sweep(settings: Settings, scales: Sequence[float], tilt_deg: float, 
 def insertion_gif(settings: Settings, q: dict[str, np.ndarray], tilt_deg: float, path, *, seed: int = 0) -> int:
     """Render one greedy insertion of a learned policy to an animated GIF; returns frames."""
     learner = build_learner(settings, np.random.default_rng(0))
-    for d in DIRECTIONS:
+    for d in AXES:
         learner[d].q[:] = q[d]
     env = make_env(settings, render=True)
     try:
@@ -432,11 +667,81 @@ def tilt_metrics(results: Sequence[dict[str, Any]], controller: str) -> tuple[li
                    for k in keys}
 
 
+def mean_ci_text(values: Sequence[float], *, pct: bool = True) -> str:
+    """``mean +- 95% half-width (n)`` of per-seed values (Student t), as a percentage if ``pct``."""
+    from scipy import stats
+
+    v = np.asarray(values, dtype=float)
+    mean = float(v.mean())
+    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else float("nan")
+    if pct:
+        return f"{100 * mean:+.1f}% +- {100 * half:.1f}% (n={v.size})"
+    return f"{mean:.3g} +- {half:.2g} (n={v.size})"
+
+
+def contact_grades(settings: Settings, rollouts: Sequence[dict[str, np.ndarray]]) -> np.ndarray:
+    """Table 2 (b)'s contact grade of every recorded step (steps, 6) under ``settings``' reward."""
+    reward = settings.reward()
+    peaks = np.concatenate([r["step_peak"] for r in rollouts])
+    return reward.contact_grade(*fig5_inputs(peaks))
+
+
+def ceiling_table(ceiling: dict[str, Any], settings: Settings) -> str:
+    """Markdown: every candidate of :func:`best_fixed_damping` (paper numbers), best reward first."""
+    paper = settings.action_sets_paper()
+    rows = ["| " + " | ".join(AXES) + " | accumulated reward | steps | success | peak abs F [N] | lost to contact |",
+            "|" + "---|" * (len(AXES) + 5)]
+    for c in sorted(ceiling["tried"], key=lambda c: -c["reward"]):
+        mark = " **(chosen)**" if tuple(c["index"]) == tuple(ceiling["index"]) else ""
+        vals = " | ".join(f"{paper[d][j]:.4g}" for d, j in zip(AXES, c["index"]))
+        rows.append(f"| {vals} | {c['reward']:.3f}{mark} | {c['steps']:.1f} | {c['success']:.2f} | "
+                    f"{c['peak_force']:.1f} | {c['contact_cost']:.3f} |")
+    return "\n".join(rows)
+
+
+def contact_ranking_table(ceiling: dict[str, Any]) -> str:
+    """Markdown: over the constant dampings tried by :func:`best_fixed_damping`, the Kendall
+    rank correlation of the accumulated reward with the steps, with the peak force and with
+    the contact cost, and the contact cost's share of the reward's spread."""
+    from scipy import stats
+
+    tried = ceiling["tried"]
+    rew = np.array([c["reward"] for c in tried])
+    rows = ["| reward ranked against | Kendall tau over the candidates |", "|---|---|"]
+    for key, label in (("steps", "steps"), ("peak_force", "peak abs F"), ("contact_cost", "reward lost to contact")):
+        v = np.array([c[key] for c in tried])
+        tau = stats.kendalltau(rew, v).statistic if np.ptp(v) > 0 and np.ptp(rew) > 0 else float("nan")
+        rows.append(f"| {label} | {tau:+.2f} |")
+    cost = np.array([c["contact_cost"] for c in tried])
+    share = float(np.std(cost) / np.std(rew)) if np.std(rew) > 0 else float("nan")
+    rows.append(f"| (spread of the contact cost / spread of the reward) | {share:.2f} |")
+    return "\n".join(rows)
+
+
+def sensitivity_table(jobs: Sequence[tuple[str, int]], results: Sequence[dict[str, Any]], window: int
+                      ) -> dict[str, dict[str, list[float]]]:
+    """Per setting of the sensitivity study, one value per seed of: ``train_reduction`` (the
+    training curve's steps reduction, first vs last ``window``), ``greedy_reduction`` (greedy
+    policy after training vs the constant controller, same start and noise),
+    ``greedy_reward_increase`` and ``ceiling_reduction`` (best fixed damping vs constant)."""
+    out: dict[str, dict[str, list[float]]] = {}
+    for (name, _), r in zip(jobs, results):
+        m = out.setdefault(name, {"train_reduction": [], "greedy_reduction": [], "greedy_reward_increase": [],
+                                  "ceiling_reduction": []})
+        t = next(iter(r["constant"]))
+        cs, cr = r["constant"][t]["steps"], r["constant"][t]["reward"]
+        m["train_reduction"].append(steps_reduction(r["train_steps"], window))
+        m["greedy_reduction"].append((cs - r["eval_steps"][-1]) / cs)
+        m["greedy_reward_increase"].append((r["eval_reward"][-1] - cr) / abs(cr))
+        m["ceiling_reduction"].append((cs - r["ceiling"][t]["steps"]) / cs)
+    return out
+
+
 def action_table(settings: Settings) -> str:
     """Markdown table: per direction, the baseline and the action set in paper numbers and SI."""
     paper, si, b = settings.action_sets_paper(), settings.action_sets(), settings.constant_si()
     rows = ["| direction | baseline (paper) | action set (paper) | action set (SI) | unit |", "|---|---|---|---|---|"]
-    for i, d in enumerate(DIRECTIONS):
+    for i, d in enumerate(AXES):
         unit = "N s/m" if i < 3 else "N m s/rad"
         rows.append(f"| {d} | {settings.constant_b[i]:g} | {', '.join(f'{v:.4g}' for v in paper[d])} | "
                     f"{', '.join(f'{v:.4g}' for v in si[d])} (baseline {b[i]:.4g}) | {unit} |")
@@ -495,7 +800,7 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
     render = seed in tuple(render_seeds)
     rng = np.random.default_rng([seed, 4])
     learner = build_learner(s, np.random.default_rng(0))
-    for d in DIRECTIONS:
+    for d in AXES:
         learner[d].q[:] = q[d]
     mode = "rgb_array" if render else None
     common = dict(clearance_mm=s.clearance * 1e3, goal_depth_mm=s.goal_depth * 1e3, terminate_on_unsafe=False,

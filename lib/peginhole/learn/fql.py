@@ -58,6 +58,8 @@ __all__ = [
     "PAPER_ACTIONS",
     "DirectionalFQL",
     "FuzzyQLearner",
+    "linear_epsilon",
+    "percentile_ranges",
     "state_inputs",
 ]
 
@@ -93,13 +95,15 @@ class FuzzyQLearner:
         discount: ``gamma`` of eq. 7, in [0, 1).
         epsilon: exploration probability of each rule in eq. 2 (standard meaning), in [0, 1].
         q_init: initial q-value of every (rule, action), or an array ``(n_rules, n_actions)``.
+        default_action: index of the action :meth:`greedy` takes in a rule whose q-values tie
+            for the maximum (an untrained rule); 0, the first action, unless given.
         name: used in error messages.
     """
 
     def __init__(self, rule_base: RuleBase, actions: Sequence[float] = PAPER_ACTIONS, *,
                  rng: np.random.Generator, learning_rate: float = LEARNING_RATE,
                  discount: float = DISCOUNT, epsilon: float = EPSILON,
-                 q_init: float | np.ndarray = 0.0, name: str = "fql") -> None:
+                 q_init: float | np.ndarray = 0.0, default_action: int = 0, name: str = "fql") -> None:
         if not isinstance(rule_base, RuleBase):
             raise ParameterError(f"{name}: rule_base must be a RuleBase, got {type(rule_base).__name__}")
         if not isinstance(rng, np.random.Generator):
@@ -127,6 +131,11 @@ class FuzzyQLearner:
         if q0.shape != shape or not np.all(np.isfinite(q0)):
             raise ParameterError(f"{name}: q_init must be a finite number or an array of shape {shape}")
         self.q = q0.copy()
+        if isinstance(default_action, bool) or not isinstance(default_action, (int, np.integer)) \
+                or not 0 <= default_action < a.size:
+            raise ParameterError(f"{name}: default_action = {default_action!r} must be an action index in "
+                                 f"[0, {a.size - 1}]")
+        self.default_action = int(default_action)
         self._pending: tuple[np.ndarray, np.ndarray] | None = None
 
     # -- parameters ---------------------------------------------------------------------
@@ -165,10 +174,16 @@ class FuzzyQLearner:
     def greedy(self, x: np.ndarray | Sequence[float]) -> float:
         """The learned policy: ``sum phi_i a*_i`` with ``a*_i = argmax_j q(S_i, a_j)``.
 
-        Ties go to the first (lowest) action; no learning, no random draws.
+        A rule whose maximum is shared by several actions takes :attr:`default_action` if it
+        is among them, else the first of them; no learning, no random draws.
         """
         phi = self._phi(x)
-        return float(phi @ self.actions[np.argmax(self.q, axis=1)])
+        return float(phi @ self.actions[self.greedy_actions()])
+
+    def greedy_actions(self) -> np.ndarray:
+        """Every rule's greedy action index (ties as in :meth:`greedy`), shape ``(n_rules,)``."""
+        is_best = self.q == self.q.max(axis=1, keepdims=True)
+        return np.where(is_best[:, self.default_action], self.default_action, np.argmax(self.q, axis=1))
 
     def q_value(self, x: np.ndarray | Sequence[float], chosen: np.ndarray) -> float:
         """Eq. 4: ``Q(X, U) = sum_i phi_i(X) q(S_i, a_chosen_i)`` for per-rule action indices."""
@@ -345,6 +360,59 @@ def state_inputs(twist: np.ndarray | Sequence[float], wrench: np.ndarray | Seque
         raise ParameterError(
             f"twist and wrench must have 6 components each, got shapes {v.shape} and {f.shape}")
     return np.stack([v, f], axis=1)
+
+
+def linear_epsilon(episode: int, episodes: int, start: float, end_fraction: float) -> float:
+    """An exploration schedule that ends: ``start`` at episode 0, falling linearly to 0 at
+    episode ``end_fraction * episodes`` and 0 from there on (0-based ``episode``).
+
+    Args:
+        episode: the episode about to run, ``0 <= episode < episodes``.
+        episodes: training episodes in all.
+        start: epsilon of the first episode, in [0, 1].
+        end_fraction: the fraction of the training after which exploration has ended, in (0, 1].
+    """
+    for name, v in (("episode", episode), ("episodes", episodes)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise ParameterError(f"{name} = {v!r} must be an integer")
+    if episodes < 1 or not 0 <= episode < episodes:
+        raise ParameterError(f"episode = {episode!r} must lie in [0, episodes = {episodes!r})")
+    _check_number("start", start)
+    check_range("start", start, 0.0, 1.0)
+    _check_open_closed("end_fraction", end_fraction, 0.0, 1.0)
+    return float(start * max(0.0, 1.0 - episode / (end_fraction * episodes)))
+
+
+def percentile_ranges(samples: np.ndarray | Sequence[Sequence[float]], lo: float, hi: float,
+                      *, names: Sequence[str] | None = None) -> list[tuple[float, float]]:
+    """Input ranges for :meth:`DirectionalFQL.build` from observed inputs: the ``lo``-th and
+    ``hi``-th percentiles of every column of ``samples`` (one row per observed state).
+
+    With five uniform sets on each range, the outer set centres sit on these percentiles,
+    so ``hi - lo`` percent of the observed values fall between them and the rest in the end
+    sets (inputs outside a range are clipped to its end sets).
+
+    Args:
+        samples: ``(n, k)`` observed values of ``k`` inputs.
+        lo, hi: percentiles, ``0 <= lo < hi <= 100``.
+        names: input names for error messages.
+    """
+    x = np.asarray(samples, dtype=float)
+    if x.ndim != 2 or x.shape[0] < 2 or not np.all(np.isfinite(x)):
+        raise ParameterError(f"samples must be a finite (n >= 2, k) array of observed inputs, got shape {x.shape}")
+    _check_number("lo", lo)
+    _check_number("hi", hi)
+    if not 0.0 <= lo < hi <= 100.0:
+        raise ParameterError(f"percentiles lo = {lo!r}, hi = {hi!r} must satisfy 0 <= lo < hi <= 100")
+    names = list(names) if names is not None else [f"input {k}" for k in range(x.shape[1])]
+    out = []
+    for k, name in enumerate(names):
+        a, b = np.percentile(x[:, k], [lo, hi])
+        if not b > a:
+            raise ParameterError(f"{name}: its {lo:g}th and {hi:g}th percentiles are equal ({a!r}); "
+                                 "the samples do not vary, so no range can be set from them")
+        out.append((float(a), float(b)))
+    return out
 
 
 def _check_number(name: str, value: float) -> None:

@@ -14,22 +14,63 @@ AXES = ("x", "y", "z")
 
 
 def training_curves(steps: np.ndarray, rewards: np.ndarray, *, smooth: int = 5, k_max: int | None = None,
-                    paper_convergence: int | None = None):
-    """Fig. 10: assembly steps and accumulated reward per episode, mean and 95% CI over seeds."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+                    paper_convergence: int | None = None, eval_episode: np.ndarray | None = None,
+                    eval_steps: np.ndarray | None = None, eval_rewards: np.ndarray | None = None,
+                    references: Mapping[str, tuple[float, float]] | None = None,
+                    explore_end: float | None = None):
+    """Fig. 10: assembly steps and accumulated reward per training episode, mean and 95% CI over
+    seeds; optionally the greedy evaluation episodes (seeds x checkpoints, at ``eval_episode``
+    training episodes done), horizontal ``references`` (label -> (steps, reward), e.g. the
+    constant controller and the best fixed damping) and the episode where exploration ended."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     x = np.arange(1, steps.shape[1] + 1) + (smooth - 1)
-    for ax, data, label in ((axes[0], steps, "assembly steps"), (axes[1], rewards, "accumulated reward")):
+    evals = (eval_steps, eval_rewards)
+    for k, (ax, data, label) in enumerate(((axes[0], steps, "assembly steps"), (axes[1], rewards, "accumulated reward"))):
         for c in data:
             ax.plot(np.arange(1, c.size + 1), c, color="0.6", lw=0.5, alpha=0.5)
-        curve_with_ci(ax, data, x=x, smooth=smooth, label=f"mean of {data.shape[0]} seeds ({smooth}-episode average)")
+        curve_with_ci(ax, data, x=x, smooth=smooth, label=f"training, mean of {data.shape[0]} seeds ({smooth}-episode average)")
+        if eval_episode is not None and evals[k] is not None:
+            mean, half = mean_ci(np.asarray(evals[k], float))
+            ax.errorbar(eval_episode, mean, yerr=half, fmt="o-", ms=3, lw=1, capsize=2, color="C2",
+                        label="greedy evaluation (95% CI)")
+        for j, (name, ref) in enumerate((references or {}).items()):
+            ax.axhline(ref[k], color=f"C{3 + j}", ls="--", lw=1, label=name)
         ax.set_xlabel("episode")
         ax.set_ylabel(label)
         if paper_convergence and paper_convergence <= 1.2 * steps.shape[1]:
             ax.axvline(paper_convergence, color="k", ls=":", lw=1, label="paper: converged")
+        if explore_end is not None:
+            ax.axvline(explore_end, color="0.4", ls="-.", lw=0.8, label="exploration ends")
     if k_max:
         axes[0].axhline(k_max, color="r", ls="--", lw=0.8, label="k_max")
-    axes[0].legend(frameon=False, fontsize=8)
+    axes[0].legend(frameon=False, fontsize=7)
     fig.suptitle("Fig. 10: fuzzy Q-learning training (thin lines: single seeds)")
+    fig.tight_layout()
+    return fig
+
+
+def sensitivity(arms: Mapping[str, Mapping[str, Sequence[float]]], *, panels: Mapping[str, str],
+                references: Mapping[str, Mapping[str, float]] | None = None, title: str = ""):
+    """One panel per metric (``panels``: key -> axis label): per setting (``arms``: label ->
+    metric key -> one value per seed) the seeds as dots and their mean with a 95% CI;
+    ``references``: metric key -> {label: value} drawn as horizontal lines."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 3.6), squeeze=False)
+    names = list(arms)
+    x = np.arange(len(names))
+    for ax, (key, ylabel) in zip(axes[0], panels.items()):
+        for i, name in enumerate(names):
+            v = np.asarray(arms[name][key], float)
+            ax.plot(np.full(v.size, i) + np.linspace(-0.08, 0.08, v.size), v, "k.", ms=4, alpha=0.6)
+            mean, half = mean_ci(v[:, None])
+            ax.errorbar([i], mean, yerr=half, fmt="o", color="C0", capsize=4)
+        for j, (label, val) in enumerate(((references or {}).get(key) or {}).items()):
+            ax.axhline(val, color=f"C{j + 1}", ls="--", lw=1, label=label)
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        ax.set_xticks(x, names, rotation=25, ha="right", fontsize=8)
+        ax.set_ylabel(ylabel)
+        if (references or {}).get(key):
+            ax.legend(frameon=False, fontsize=7)
+    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
