@@ -252,7 +252,7 @@ def test_fig10_measures_on_curves_with_known_answers():
 def test_notebook02_learners_use_the_paper_action_set_for_rotations():
     from peginhole.experiments import fuzzy_q_insert as fq
 
-    s = fq.Config.create().settings()
+    s = fq.Config.create().settings().__class__(input_ranges=(((-0.01, 0.01), (-1.0, 1.0)),) * 6, q_neutral=(-0.4,) * 6)
     sets = s.action_sets_paper()
     np.testing.assert_allclose(sets["rx"], [50.0, 75.0, 100.0])
     np.testing.assert_allclose(s.action_sets()["rx"], [0.5, 0.75, 1.0])  # x (0.1 m)^2 [N m s/rad]

@@ -302,20 +302,21 @@ def build_learner(settings: Settings, rng: np.random.Generator) -> DirectionalFQ
 class Episode:
     """What one insertion episode leaves behind (SI unless the name says otherwise)."""
 
-    steps: int
+    steps: int  # assembly steps: the steps to success, or k_max (the cap) if the episode failed
+    steps_run: int  # steps actually run (fewer than steps if a safety bound ended a failed episode)
     success: bool
     unsafe: bool
     reward: float  # summed over steps and averaged over the six directions' rewards
-    depth_mm: np.ndarray  # (steps + 1,) depth at each step boundary
-    damping: np.ndarray  # (steps, 6) SI damping applied
+    depth_mm: np.ndarray  # (steps_run + 1,) depth at each step boundary
+    damping: np.ndarray  # (steps_run, 6) SI damping applied
     wrench: np.ndarray  # (periods, 6) wrench at the TCP every control period
     peak_force: float  # [N] largest |F| at the TCP
     peak_moment: float  # [N m] largest |M| at the TCP
-    states: np.ndarray  # (steps, 6, 2) the FQL state (V_j, F_j) at which each step's damping was chosen
-    step_peak: np.ndarray  # (steps, 6) largest |wrench component| of each step [N, N m]
-    step_delta: np.ndarray  # (steps,) downward translation of each step [m]
-    step_depth: np.ndarray  # (steps,) depth at the end of each step, clipped at 0 [m]
-    rewards: np.ndarray  # (steps, 6) reward r1 + r2 of each direction
+    states: np.ndarray  # (steps_run, 6, 2) the FQL state (V_j, F_j) at which each step's damping was chosen
+    step_peak: np.ndarray  # (steps_run, 6) largest |wrench component| of each step [N, N m]
+    step_delta: np.ndarray  # (steps_run,) downward translation of each step [m]
+    step_depth: np.ndarray  # (steps_run,) depth at the end of each step, clipped at 0 [m]
+    rewards: np.ndarray  # (steps_run, 6) reward r1 + r2 of each direction
     contact_cost: float  # reward lost to the contact grade: sum over steps of mean_j [r2(VG contact) - r2]
     frames: list | None = None
 
@@ -369,7 +370,8 @@ def rollout(env: VariableImpedanceWrapper, policy: Callable[[np.ndarray], np.nda
         if terminated or truncated:
             break
     w = np.concatenate(wrenches)
-    return Episode(steps=k, success=bool(info["success"]), unsafe=bool(info["unsafe"]), reward=total,
+    return Episode(steps=k if info["success"] else int(env.max_steps), steps_run=k, success=bool(info["success"]),
+                   unsafe=bool(info["unsafe"]), reward=total,
                    depth_mm=np.array(depths), damping=np.array(dampings), wrench=w,
                    peak_force=float(np.linalg.norm(w[:, :3], axis=1).max()),
                    peak_moment=float(np.linalg.norm(w[:, 3:], axis=1).max()), states=np.array(states),
@@ -389,7 +391,7 @@ def _summary(ep: Episode, *, keep_trace: bool) -> dict[str, Any]:
            "peak_force": ep.peak_force, "peak_moment": ep.peak_moment, "contact_cost": ep.contact_cost,
            "mean_damping": ep.damping.mean(axis=0)}
     if keep_trace:
-        out.update(depth_mm=ep.depth_mm, damping=ep.damping, wrench=ep.wrench)
+        out.update(depth_mm=ep.depth_mm, damping=ep.damping, wrench=ep.wrench, rewards=ep.rewards)
     return out
 
 
@@ -406,7 +408,7 @@ def baseline_rollouts(settings: Settings, n: int, tilt_deg: float, seed: int) ->
         for _ in range(int(n)):
             ep = rollout(env, constant_policy(settings), reward, seed=int(rng.integers(2**31)), tilt_deg=tilt_deg)
             out.append({"states": ep.states, "step_peak": ep.step_peak, "step_delta": ep.step_delta,
-                        "step_depth": ep.step_depth, "steps": ep.steps, "success": ep.success})
+                        "step_depth": ep.step_depth, "steps": ep.steps_run, "success": ep.success})
     finally:
         env.close()
     return out
@@ -676,6 +678,8 @@ def mean_ci_text(values: Sequence[float], *, pct: bool = True) -> str:
     v = np.asarray(values, dtype=float)
     mean = float(v.mean())
     half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else float("nan")
+    if v.size < 2:
+        return f"{100 * mean:+.1f}% (n=1)" if pct else f"{mean:.3g} (n=1)"
     if pct:
         return f"{100 * mean:+.1f}% +- {100 * half:.1f}% (n={v.size})"
     return f"{mean:.3g} +- {half:.2g} (n={v.size})"
@@ -737,6 +741,22 @@ def sensitivity_table(jobs: Sequence[tuple[str, int]], results: Sequence[dict[st
         m["greedy_reward_increase"].append((r["eval_reward"][-1] - cr) / abs(cr))
         m["ceiling_reduction"].append((cs - r["ceiling"][t]["steps"]) / cs)
     return out
+
+
+def reward_signal(results: Sequence[dict[str, Any]], tilt: float) -> dict[str, np.ndarray]:
+    """How loudly the reward tells the dampings apart, per seed, from the evaluation episodes
+    at ``tilt``: ``gap`` = the best fixed damping's mean reward per step minus the constant
+    controller's (mean over directions; what choosing better buys per step), ``spread`` = the
+    standard deviation of the constant controller's reward over its steps (what the depth and
+    the contacts change from step to step, with the damping held fixed)."""
+    gap, spread = [], []
+    for r in results:
+        c = np.asarray(r["constant"][float(tilt)]["rewards"]).mean(axis=1)
+        b = np.asarray(r["ceiling"][float(tilt)]["rewards"]).mean(axis=1)
+        # the last step carries the success bonus r1: per-step comparison without it
+        gap.append(b[:-1].mean() - c[:-1].mean())
+        spread.append(c[:-1].std(ddof=1))
+    return {"gap": np.array(gap), "spread": np.array(spread)}
 
 
 def action_table(settings: Settings) -> str:

@@ -33,7 +33,9 @@ each rule keeps its own q-value for every action of a discrete action set ``A``.
 
 Defaults are the paper's: learning rate ``beta = 0.3`` and discount ``gamma = 0.5``. The
 exploration rate is not stated in the paper; the default 0.1 is a choice, and ``epsilon``
-can be changed between episodes (e.g. a decay schedule in the notebook).
+can be changed between episodes (:func:`linear_epsilon` is a schedule that ends). The initial
+q-values and the input ranges are not stated either: ``q_init`` is an argument, and
+:func:`percentile_ranges` sets input ranges from observed inputs.
 
 Note on the authors' public code (see ``/work/shared/papers/NOTES.md``): its greedy-action
 and max search keeps a running maximum that is never updated, so it returns the *last*
