@@ -113,13 +113,13 @@ class Config(NotebookConfig):
     """FQL input ranges: outer set centres at these percentiles of the baseline's observed states [%]"""
     load_percentile: float = bounded(99.0, 50.0, 100.0)
     """reward force / moment graded VB: this percentile of the baseline's step-peak force / moment components [%]"""
-    eval_every: int = bounded(10, 1, 1000)
+    eval_every: int = bounded(20, 1, 1000)
     """training episodes between greedy evaluation episodes (no exploration, no learning)"""
     ceiling_seeds: int = bounded(2, 1, 20)
     """sensor-noise seeds per candidate in the search for the best fixed damping of the action set"""
     sensitivity_seeds: int = bounded(3, 1, 20)
     """learning seeds per setting of the sensitivity study"""
-    sensitivity_episodes: int = bounded(60, 4, 2000)
+    sensitivity_episodes: int = bounded(50, 4, 2000)
     """training episodes per run of the sensitivity study (a reduced budget)"""
     sensitivity_betas: list[float] = bounded([0.1, 0.03], 1e-3, 1.0)
     """learning rates tried beside the paper's in the sensitivity study"""
@@ -220,7 +220,7 @@ class Settings:
     explore_fraction: float = 0.5
     epsilon_schedule: str = "linear"  # "linear" (ends at explore_fraction) or "constant" (epsilon_start always)
     q_init: str = "neutral"  # "neutral" (q_neutral) or "zero"
-    eval_every: int = 10  # [episodes] between greedy evaluation episodes
+    eval_every: int = 20  # [episodes] between greedy evaluation episodes
     force_max: float = 30.0  # [N] placeholder until calibrate()
     moment_max: float = 3.0  # [N m] placeholder until calibrate()
     input_ranges: tuple | None = None  # calibrate(): per direction ((V lo, V hi), (F lo, F hi)), SI
