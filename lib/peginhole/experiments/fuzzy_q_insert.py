@@ -121,8 +121,10 @@ class Config(NotebookConfig):
     """learning seeds per setting of the sensitivity study"""
     sensitivity_episodes: int = bounded(50, 4, 2000)
     """training episodes per run of the sensitivity study (a reduced budget)"""
-    sensitivity_betas: list[float] = bounded([0.1, 0.03], 1e-3, 1.0)
+    sensitivity_betas: list[float] = bounded([0.05], 1e-3, 1.0)
     """learning rates tried beside the paper's in the sensitivity study"""
+    sensitivity_percentiles: list[float] = bounded([0.0, 100.0], 0.0, 100.0)
+    """the other input-range percentiles tried in the sensitivity study [%] (0-100 = the whole observed span)"""
     sensitivity_epsilon: float = bounded(0.1, 0.0, 1.0)
     """the constant exploration rate tried instead of the schedule in the sensitivity study"""
     sweep_scale: list[float] = bounded([0.5, 2 / 3, 0.8, 1.0, 4 / 3, 2.0], 0.05, 20.0)
@@ -166,9 +168,10 @@ class Config(NotebookConfig):
         for name in ("action_scale_rot", "action_scale_trans"):
             if len(getattr(self, name)) < 2:
                 raise ParameterError(f"{name} needs at least two factors (one action is no choice)")
-        if len(self.input_percentiles) != 2 or not self.input_percentiles[0] < self.input_percentiles[1]:
-            raise ParameterError(f"input_percentiles = {self.input_percentiles!r} must be two increasing "
-                                 "percentiles [lo, hi]")
+        for name in ("input_percentiles", "sensitivity_percentiles"):
+            p = getattr(self, name)
+            if len(p) != 2 or not p[0] < p[1]:
+                raise ParameterError(f"{name} = {p!r} must be two increasing percentiles [lo, hi]")
         if 2 * self.window > self.sensitivity_episodes:
             raise ParameterError(f"window = {self.window} needs sensitivity_episodes >= {2 * self.window} "
                                  "(an early and a late window)")
@@ -184,12 +187,15 @@ class Config(NotebookConfig):
                         discount=self.discount, epsilon_start=self.epsilon_start,
                         explore_fraction=self.explore_fraction, q_init=self.q_init, eval_every=self.eval_every)
 
-    def sensitivity_arms(self, settings: Settings) -> dict[str, Settings]:
+    def sensitivity_arms(self, settings: Settings, rollouts: Sequence[dict[str, np.ndarray]]) -> dict[str, Settings]:
         """The settings of the sensitivity study (calibrated ``settings`` = this config's
-        defaults), one open choice changed at a time: the learning rate, the schedule, q0."""
+        defaults, ``rollouts`` = the baseline rollouts they were calibrated on), one open
+        choice changed at a time: the learning rate, the schedule, q0, the input ranges."""
         arms = {"defaults": settings}
         for beta in self.sensitivity_betas:
             arms[f"beta {beta:g}"] = replace(settings, learning_rate=float(beta))
+        lo, hi = self.sensitivity_percentiles
+        arms[f"ranges {lo:g}-{hi:g} %"] = calibrate(settings, rollouts, (lo, hi), self.load_percentile)
         arms[f"constant eps {self.sensitivity_epsilon:g}"] = replace(
             settings, epsilon_schedule="constant", epsilon_start=float(self.sensitivity_epsilon))
         arms["q0 = 0 (optimistic)"] = replace(settings, q_init="zero")
