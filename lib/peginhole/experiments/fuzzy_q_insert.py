@@ -784,11 +784,11 @@ def tasks_per_seed(n_tasks: int, n_seeds: int) -> int:
 
 def entire_process_available() -> dict[str, Any]:
     """Whether notebook 01's documented search function exists yet (section 7 runs only then)."""
-    from peginhole.experiments import search_mlp
+    from peginhole.control import search
 
-    ok = hasattr(search_mlp, "search_hole")
+    ok = hasattr(search, "search_hole")
     msg = ("notebook 01's search_hole is available" if ok else
-           "NOT RUN: notebook 01's search function (peginhole.experiments.search_mlp.search_hole) does "
+           "NOT RUN: notebook 01's search function (peginhole.control.search.search_hole) does "
            "not exist yet, so the entire process is not run and nothing is recorded for p1.sec4c.*")
     return {"available": ok, "message": msg}
 
@@ -796,10 +796,11 @@ def entire_process_available() -> dict[str, Any]:
 def search_model(seed: int, half_range: float, spacing: float, clearance: float, n_jobs: int = 1):
     """Notebook 01's classifier for the entire process: its data collection (Section III-A-2)
     on a ``spacing`` [m] grid over +-``half_range`` [m], then the paper's MLP fit."""
-    from peginhole.experiments import search_mlp as sm
+    from peginhole.control.collection import collect_dataset
+    from peginhole.control.force_loop import PressSettings
     from peginhole.learn import direction_mlp as dm
 
-    out = sm.collect_dataset(seed, half_range, spacing, sm.PressSettings(), {"clearance_mm": clearance * 1e3},
+    out = collect_dataset(seed, half_range, spacing, PressSettings(), {"clearance_mm": clearance * 1e3},
                              n_jobs=n_jobs, progress=False)
     model = dm.train_direction_mlp(out["dataset"], seed=seed)
     return {"model": model, "metrics": dm.evaluate(model, out["dataset"]).macro, "n_samples": len(out["dataset"])}
@@ -812,7 +813,7 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
     (uniform in +-``half_range`` [m] per axis, ``approach_height`` [m] above the plate):
 
     1. approach -- the z impedance loop (constant baseline) lowers the peg until it touches;
-    2. search -- notebook 01's :func:`peginhole.experiments.search_mlp.search_hole` (MLP +
+    2. search -- notebook 01's :func:`peginhole.control.search.search_hole` (MLP +
        hybrid force/position control, 0.5 mm moves) from that xy, until the peg drops 3 mm;
     3. insertion -- the learned FQL policy of this seed continues on the same env (no reset)
        until 36 mm or ``k_max`` steps.
@@ -821,8 +822,9 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
     phase outcomes, the mean wrench magnitudes of each phase (tasks x 3 x 6) and, if ``seed``
     is in ``render_seeds``, the frames of its first task.
     """
+    from peginhole.control.force_loop import APPROACH_HEIGHT, MM
+    from peginhole.control.search import search_hole
     from peginhole.envs.insert import InsertEnv
-    from peginhole.experiments import search_mlp as sm
 
     s = settings
     render = seed in tuple(render_seeds)
@@ -834,7 +836,7 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
     common = dict(clearance_mm=s.clearance * 1e3, goal_depth_mm=s.goal_depth * 1e3, terminate_on_unsafe=False,
                   max_steps=10**9, force_limit_n=s.force_limit, torque_limit_nm=s.torque_limit, render_mode=mode)
     approach_env = InsertEnv(init_height_mm=approach_height * 1e3, **common)
-    task_env = InsertEnv(init_height_mm=sm.APPROACH_HEIGHT / sm.MM, **common)
+    task_env = InsertEnv(init_height_mm=APPROACH_HEIGHT / MM, **common)
     wrap = dict(inertia=paper_gains_to_si(s.inertia, s.lever),
                 damping_range=(0.5 * s.constant_si(), 2.0 * s.constant_si()),
                 target_wrench=(0.0, 0.0, s.force_target, 0.0, 0.0, 0.0))
@@ -859,8 +861,8 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
                 if info["wrench_tcp"][2] > 0.5 * s.force_target:
                     break
             # 2. search (notebook 01)
-            res = sm.search_hole(task_env, model, offset, seed=task_seed, max_steps=max_search_steps,
-                                 render=frames is not None)
+            res = search_hole(task_env, model, offset, seed=task_seed, max_steps=max_search_steps,
+                              render=frames is not None)
             if frames is not None:
                 frames.extend(res.frames)
             ok_search = bool(res.success)
