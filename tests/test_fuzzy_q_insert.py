@@ -154,3 +154,7 @@ def test_quick_run_greedy_policy_improves_on_the_first_training_episodes():
         first.append(r["train_steps"][:2].mean())
         final.append(r["eval_steps"][-1])
     assert np.mean(final) < np.mean(first), (first, final)
+    again = fq.train_and_evaluate_seed(1, s, cfg.episodes, cfg.train_tilt_deg, [])  # same seed: bit-identical
+    np.testing.assert_array_equal(again["train_reward"], r["train_reward"])
+    for d in fq.AXES:
+        np.testing.assert_array_equal(again["q"][d], r["q"][d])
