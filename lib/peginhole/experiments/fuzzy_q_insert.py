@@ -456,8 +456,8 @@ def baseline_rewards(settings: Settings, rollout_record: dict[str, np.ndarray]) 
 
 def calibration_table(settings: Settings, rollouts: Sequence[dict[str, np.ndarray]],
                       input_percentiles: Sequence[float]) -> str:
-    """Markdown: per direction, the calibrated input ranges beside the states' 0-100 % span,
-    and the fraction of baseline steps in which one rule has the largest firing strength."""
+    """Markdown: per direction and input, the calibrated range beside the whole span (min .. max)
+    of the states the baseline visited."""
     states = np.concatenate([r["states"] for r in rollouts])
     lo, hi = input_percentiles
     rows = [f"| direction | input | range ({lo:g}-{hi:g} %) | observed min .. max | unit |",
