@@ -119,7 +119,7 @@ class Config(NotebookConfig):
     """sensor-noise seeds per candidate in the search for the best fixed damping of the action set"""
     sensitivity_seeds: int = bounded(3, 1, 20)
     """learning seeds per setting of the sensitivity study"""
-    sensitivity_episodes: int = bounded(50, 4, 2000)
+    sensitivity_episodes: int = bounded(40, 4, 2000)
     """training episodes per run of the sensitivity study (a reduced budget)"""
     sensitivity_betas: list[float] = bounded([0.05], 1e-3, 1.0)
     """learning rates tried beside the paper's in the sensitivity study"""
