@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from peginhole import ledger, paths, runner
+from peginhole import cluster, ledger, paths, runner
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -23,7 +23,10 @@ def _parser() -> argparse.ArgumentParser:
                    help="with -p: rewrite the committed notebooks and results/ anyway "
                         "(default: such runs go to build/custom)")
     r.add_argument("--quiet", action="store_true", help="do not stream the notebooks' output")
-    rep = sub.add_parser("report", help="re-render claims.json, REPORT.md (and README's block) "
+    r.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run notebooks and their seeds on this Dask scheduler, e.g. tcp://10.0.0.5:8786 "
+                        "(default: $PEGINHOLE_SCHEDULER; unset: this machine)")
+    rep = sub.add_parser("report", help="re-render claims.json, REPORT.md (and the README's blocks) "
                                         "from recorded values")
     rep.add_argument("--quick", action="store_true", help="the quick run's report in build/quick")
     sub.add_parser("list", help="list the notebooks and their parameters")
@@ -36,20 +39,21 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "reproduce":
             plan = runner.make_plan(quick=args.quick, only=args.only, jobs=args.jobs,
                                     params=[tuple(x) for x in args.parameter],
-                                    build_dir=args.build_dir, in_place=args.in_place)
+                                    build_dir=args.build_dir, in_place=args.in_place,
+                                    scheduler=args.scheduler)
             return runner.reproduce(plan, fresh=args.fresh, log=not args.quiet)
         if args.command == "report":
             out = paths.results_dir(args.quick)
             for path in ledger.write_report(out):
                 print(paths.relative(path))
-            if not args.quick:  # the committed results: refresh the README's report block too
+            if not args.quick:  # the committed results: refresh the README's report and targets blocks
                 runner.update_readme(paths.REPO_ROOT / "README.md", out)
             return 0
         for key, path in runner.discover().items():
             params = runner.notebook_parameters(path)
             print(f"{key}  {path.name}: " + ", ".join(f"{k}={v}" for k, v in params.items()))
         return 0
-    except (runner.RunnerError, ledger.LedgerError) as exc:
+    except (runner.RunnerError, ledger.LedgerError, cluster.SchedulerError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 
