@@ -903,17 +903,19 @@ def write_gif(frames: Sequence[np.ndarray], path, duration_ms: int = 80) -> int:
 
 # ---------------------------------------------------------------- tabular records
 def write_evaluation_csv(results: Sequence[dict[str, Any]], seeds: Sequence[int], path) -> None:
-    """One row per seed, controller and tilt: steps, success, unsafe, peak |F| [N], peak |M| [N m]."""
+    """One row per seed, controller (learned, constant, ceiling = the best fixed damping) and tilt:
+    steps, success, unsafe, peak |F| [N], peak |M| [N m]
+    (full float precision, so that the ledger's paired entries can be rederived from the file)."""
     import csv
 
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["seed", "controller", "tilt_deg", "steps", "success", "unsafe", "peak_force_n", "peak_moment_nm"])
         for seed, r in zip(seeds, results):
-            for c in ("learned", "constant"):
-                for t, e in sorted(r[c].items()):
+            for c in ("learned", "constant", "ceiling"):
+                for t, e in sorted(r.get(c, {}).items()):
                     w.writerow([seed, c, t, e["steps"], int(e["success"]), int(e["unsafe"]),
-                                f"{e['peak_force']:.4f}", f"{e['peak_moment']:.5f}"])
+                                repr(float(e["peak_force"])), repr(float(e["peak_moment"]))])
 
 
 def write_entire_csv(tasks: Sequence[dict[str, Any]], seeds: Sequence[int], path) -> None:
