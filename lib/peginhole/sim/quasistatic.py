@@ -4,8 +4,9 @@ D. E. Whitney, "Quasi-static assembly of compliantly supported rigid parts", ASM
 Sys., Meas., Control 104 (1982) 65-77. The formulas below are derived here in the plane of
 the tilt (the section through the peg axis and the hole axis), with the theory's assumptions:
 rigid bodies, point contacts, Coulomb friction with one coefficient, quasi-static motion
-(inertia neglected), and for the force analysis small tilts and d ≈ D. Pure numpy; nothing
-of the package is imported, so the simulator, notebooks and tests can all use it.
+(inertia neglected), and for the force analysis small tilts and d ≈ D. Pure numpy; of the
+package only the neutral input checks are imported, so the simulator, notebooks and tests can
+all use it.
 
 Symbols (SI: metres, radians, newtons):
 
@@ -63,15 +64,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from peginhole.config import ParameterError, finite_array
+
 
 def _check(name: str, value, lo: float | None = None, hi: float | None = None, *, open_lo: bool = False):
-    a = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+    a = finite_array(value, name)  # the package's one check of numbers (one-line ParameterError)
     if lo is not None and (np.any(a <= lo) if open_lo else np.any(a < lo)):
-        raise ValueError(f"{name} = {value!r} must be {'>' if open_lo else '>='} {lo}")
+        raise ParameterError(f"{name} = {value!r} must be {'>' if open_lo else '>='} {lo}")
     if hi is not None and np.any(a > hi):
-        raise ValueError(f"{name} = {value!r} must be <= {hi}")
+        raise ParameterError(f"{name} = {value!r} must be <= {hi}")
     return a
 
 
@@ -81,7 +82,7 @@ def two_point_length(D: float, d: float, theta) -> np.ndarray:
     D = float(_check("D", D, 0.0, open_lo=True))
     d = float(_check("d", d, 0.0, open_lo=True))
     if d >= D:
-        raise ValueError(f"d = {d!r} must be smaller than D = {D!r} (positive clearance)")
+        raise ParameterError(f"d = {d!r} must be smaller than D = {D!r} (positive clearance)")
     th = _check("theta", theta, 0.0, np.pi / 2, open_lo=True)
     return (D - d * np.cos(th)) / np.sin(th)
 
@@ -110,11 +111,11 @@ def tilt_for_two_point_length(D: float, d: float, l) -> np.ndarray:
     D = float(_check("D", D, 0.0, open_lo=True))
     d = float(_check("d", d, 0.0, open_lo=True))
     if d >= D:
-        raise ValueError(f"d = {d!r} must be smaller than D = {D!r} (positive clearance)")
+        raise ParameterError(f"d = {d!r} must be smaller than D = {D!r} (positive clearance)")
     l = _check("l", l, 0.0, open_lo=True)
     h = np.hypot(l, d)
     if np.any(h <= D):
-        raise ValueError(f"l = {l!r} m is below the shallowest two-point depth sqrt(D^2 - d^2) = "
+        raise ParameterError(f"l = {l!r} m is below the shallowest two-point depth sqrt(D^2 - d^2) = "
                          f"{np.sqrt(D * D - d * d):.4g} m")
     return np.arcsin(D / h) - np.arctan2(d, l)
 
@@ -135,7 +136,7 @@ def two_point_line(fx_over_fz, mu: float, lam: float, side: int = -1) -> np.ndar
     """``M/(r F_z)`` on the two-point sliding line at ``F_x/F_z``:
     ``side·λ − μ(1 + λ) F_x/F_z`` (``side = −1``: the peg's top leans to +x)."""
     if side not in (-1, 1):
-        raise ValueError(f"side = {side!r} must be -1 or 1")
+        raise ParameterError(f"side = {side!r} must be -1 or 1")
     mu = float(_check("mu", mu, 0.0, open_lo=True))
     lam = float(_check("lam", lam, 0.0))
     return side * lam - mu * (1.0 + lam) * np.asarray(fx_over_fz, dtype=float)
