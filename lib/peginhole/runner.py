@@ -142,10 +142,13 @@ def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int |
             raise RunnerError(f"-p {name}: set by the runner (use --quick / --jobs / --build-dir)")
     per_nb: dict[str, dict[str, Any]] = {}
     known_names: set[str] = set()
+    custom = False
     for key, path in selected.items():
         nb_params = notebook_parameters(path)
         known_names |= set(nb_params)
         chosen = {n: v for n, v in overrides if n in nb_params}
+        # a value other than the committed one makes this a run at other parameters
+        custom = custom or any(v != parse_value(str(nb_params[n])) for n, v in chosen.items())
         if quick:
             chosen["quick"] = True
         per_nb[key] = chosen
@@ -155,8 +158,6 @@ def make_plan(*, quick: bool = False, only: list[str] | None = None, jobs: int |
                 f"-p {name}: unknown parameter for notebook(s) {', '.join(selected)} "
                 f"(known: {', '.join(sorted(known_names - RESERVED))})")
     running = min(jobs, len(selected))
-    custom = any(v != parse_value(str(notebook_parameters(selected[key]).get(n)))
-                 for key in selected for n, v in per_nb[key].items() if n != "quick")
     if in_place and (quick or build_dir):
         raise RunnerError("--in-place: only for full runs into the repository (not with --quick or --build-dir)")
     if custom and not (quick or build_dir or in_place):
