@@ -120,9 +120,9 @@ class InsertEnv(gym.Env):
                  physics_dt: float = arm3d.PHYSICS_DT):
         if render_mode not in (None, "rgb_array"):
             raise ParameterError(f"render_mode = {render_mode!r} is not allowed: choose None or 'rgb_array'")
-        for name, value in (("clearance_mm", clearance_mm), ("peg_diameter_mm", peg_diameter_mm),
-                            ("chamfer_mm", chamfer_mm), ("chamfer_angle_deg", chamfer_angle_deg),
-                            ("hole_depth_mm", hole_depth_mm), ("control_dt", control_dt), ("friction", friction)):
+        # the geometry checks these ranges; check_range below checks its own arguments' numbers
+        for name, value in (("chamfer_mm", chamfer_mm), ("chamfer_angle_deg", chamfer_angle_deg),
+                            ("control_dt", control_dt)):
             check_number(name, value)
         if goal_depth_mm is not None:
             check_number("goal_depth_mm", goal_depth_mm)
