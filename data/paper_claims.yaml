@@ -1241,9 +1241,49 @@ claims:
     unit: ""
     compare: {kind: holds}
     note: >-
-      All trained with the same settings, each evaluated 100 times. Per seed: 1 if
-      FLDVTSP-DDPG's mean steps is the lowest of the five. If the notebook runs only some of
-      the baselines (GPS in particular), it records this claim for those and says which.
+      All trained with the same settings (100 real episodes), each evaluated 100 times from the
+      same initial poses. Per seed: 1 if FLDVTSP-DDPG's mean steps (a failed run at the
+      200-step cap) is strictly the lowest of the five (DDPG, Dyna-DDPG, BE-DDPG, GPS).
+  - id: p2.fig19.less_time_than_ddpg
+    notebook: "03"
+    source: "Fig. 19 / Section IV-C3"
+    claim: "FLDVTSP-DDPG needs less assembly time than DDPG"
+    paper_value: null
+    unit: steps
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, DDPG], direction: less}
+    note: >-
+      Per seed, both arms: the mean steps over 100 evaluation runs from the same initial
+      poses, a failed run counted at the 200-step cap. DDPG: typical DDPG of part 2, evaluated 100 times (its first 30 runs are Fig. 15's).
+  - id: p2.fig19.less_time_than_dyna
+    notebook: "03"
+    source: "Fig. 19 / Section IV-C3"
+    claim: "FLDVTSP-DDPG needs less assembly time than Dyna-DDPG"
+    paper_value: null
+    unit: steps
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, Dyna-DDPG], direction: less}
+    note: >-
+      Per seed, both arms: the mean steps over 100 evaluation runs from the same initial
+      poses, a failed run counted at the 200-step cap. Dyna-DDPG: Dyna-DDPG (imagined rollouts from the fitted linear-Gaussian model).
+  - id: p2.fig19.less_time_than_be
+    notebook: "03"
+    source: "Fig. 19 / Section IV-C3"
+    claim: "FLDVTSP-DDPG needs less assembly time than BE-DDPG"
+    paper_value: null
+    unit: steps
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, BE-DDPG], direction: less}
+    note: >-
+      Per seed, both arms: the mean steps over 100 evaluation runs from the same initial
+      poses, a failed run counted at the 200-step cap. BE-DDPG: BE-DDPG (model transitions around every real step).
+  - id: p2.fig19.less_time_than_gps
+    notebook: "03"
+    source: "Fig. 19 / Section IV-C3"
+    claim: "FLDVTSP-DDPG needs less assembly time than GPS"
+    paper_value: null
+    unit: steps
+    compare: {kind: paired, arms: [FLDVTSP-DDPG, GPS], direction: less}
+    note: >-
+      Per seed, both arms: the mean steps over 100 evaluation runs from the same initial
+      poses, a failed run counted at the 200-step cap. GPS: guided policy search with a time-varying linear-Gaussian model.
 
   # ======================================================================================
   # w: Whitney's quasi-static theory -> notebook 00 (validation of the 3D simulator)

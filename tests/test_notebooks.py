@@ -117,3 +117,18 @@ def test_notebook_03_records_every_claim_of_figs_11_to_18(quick_build):
             assert all(0.0 <= v <= 1.0 for v in entry["values"]), cid  # success rates
         if "time_reduction" in cid:  # assembly times are steps within the cap
             assert all(1 <= v <= 200 for arm in entry["arms"].values() for v in arm), cid
+
+
+def test_notebook_03_records_every_claim_of_fig_19(quick_build):
+    """Part 3: the fastest-of-five claim and one paired claim per baseline, with every seed's
+    assembly times within the cap."""
+    merged = json.loads((quick_build / "results" / "claims.json").read_text())
+    part3 = sorted(cid for cid in merged["claims"] if cid.startswith("p2.fig19."))
+    assert part3 == ["p2.fig19.fastest_vs_model_based", "p2.fig19.less_time_than_be", "p2.fig19.less_time_than_ddpg",
+                     "p2.fig19.less_time_than_dyna", "p2.fig19.less_time_than_gps"]
+    for cid in part3:
+        entry = merged["claims"][cid]
+        assert entry["n"] >= 2, cid
+        if cid.startswith("p2.fig19.less_time"):
+            assert all(1 <= v <= 200 for arm in entry["arms"].values() for v in arm), cid
+    assert all(v in (0.0, 1.0) for v in merged["claims"]["p2.fig19.fastest_vs_model_based"]["values"])

@@ -30,7 +30,7 @@ from peginhole.axes import AXES
 from peginhole.config import ParameterError, check_range
 from peginhole.control.impedance import force_error_pd
 from peginhole.envs.insert import InsertEnv
-from peginhole.sim.arm3d import PHYSICS_DT
+from peginhole.sim.arm3d import PHYSICS_DT, rotvec_to_matrix
 
 __all__ = ["SCENES", "INIT_POSES", "TARGET_FORCE", "DualPegTask", "DirectionImpedanceWrapper",
            "box_action", "discrete_action", "make_dual_peg_env"]
@@ -202,6 +202,11 @@ class DualPegTask(gym.Wrapper, gym.utils.RecordConstructorArgs):
         raw = np.concatenate([info["tcp_pos_m"] - self._hole, info["tilt_rad"], info["wrench"]])
         return raw, self.normalise(raw).astype(np.float32)
 
+    def state_reward(self) -> "StateReward":
+        """Eq. (11) and this task's episode end as functions of the normalised state (for a
+        learner that imagines transitions: :class:`StateReward`)."""
+        return StateReward(self)
+
     # ------------------------------------------------------------------ eq. (12)
     def force_error(self) -> np.ndarray:
         """``e_t = F_d − F_t`` [N, N m] at the current state (``F = −wrench_tcp``)."""
@@ -246,6 +251,56 @@ class DualPegTask(gym.Wrapper, gym.utils.RecordConstructorArgs):
         raw, obs = self._state(info)
         info = dict(info, state_raw=raw)
         return obs, float(reward), terminated, truncated, info
+
+
+class StateReward:
+    """Eq. (11) and the episode end of a :class:`DualPegTask`, read off a normalised state (eq. 10).
+
+    A transition into ``s'`` is *unsafe* when a wrench entry of ``s'`` reaches the safe threshold
+    (entries 6-11 at ``±1``: the normalisation maps the threshold to the ends of [-1, 1]), and a
+    *success* when the shallower peg tip is at the goal depth: the tips are the TCP position (entries
+    0-2, relative to the holes' mid top centre) plus the peg offsets turned by the tilt rotation
+    vector (entries 3-5), as the simulator places them. ``reward(s, a, s', t)`` is eq. (11) with
+    ``t`` the step index of ``s`` in its episode (``k = t + 1``); ``done(s, a, s')`` is success or
+    unsafe (a step cap is not a property of the state). Both take batches (rows). States come out of
+    [-1, 1] clipped, so a depth beyond the range's end reads as the end (still past the goal).
+    """
+
+    def __init__(self, task: DualPegTask):
+        inner = task.unwrapped
+        self.lo, self.hi = task.state_range
+        self.goal_depth = float(inner.goal_depth)  # [m]
+        offs = inner.geometry.peg_offsets
+        self.offsets = np.column_stack([offs[:, 0], offs[:, 1], np.zeros(len(offs))])  # [m] tips about the TCP
+        self.max_steps = int(task.max_steps)
+
+    def raw(self, s) -> np.ndarray:
+        """Unscaled state rows [m, rad, N, N m] of normalised rows ``s``."""
+        s = np.atleast_2d(np.asarray(s, dtype=float))
+        return self.lo + 0.5 * (s + 1.0) * (self.hi - self.lo)
+
+    def depth(self, s) -> np.ndarray:
+        """Depth [m] of the shallower peg tip below the plate top, per row."""
+        raw = self.raw(s)
+        out = np.empty(len(raw))
+        for i, r in enumerate(raw):
+            tips_z = r[2] + (self.offsets @ rotvec_to_matrix(r[3:6]).T)[:, 2]
+            out[i] = -float(np.max(tips_z))
+        return out
+
+    def unsafe(self, s) -> np.ndarray:
+        return np.any(np.abs(np.atleast_2d(np.asarray(s, dtype=float))[:, 6:12]) >= 1.0, axis=1)
+
+    def success(self, s) -> np.ndarray:
+        return self.depth(s) >= self.goal_depth
+
+    def done(self, s, a, s2) -> np.ndarray:
+        return self.unsafe(s2) | self.success(s2)
+
+    def reward(self, s, a, s2, t) -> np.ndarray:
+        k = np.asarray(t, dtype=float).reshape(-1) + 1.0
+        unsafe, success = self.unsafe(s2), self.success(s2)
+        return np.where(unsafe, -1.0, np.where(success, 1.0 - k / self.max_steps, -0.1))
 
 
 class DirectionImpedanceWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):

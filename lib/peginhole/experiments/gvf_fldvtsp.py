@@ -42,13 +42,16 @@ import gymnasium as gym
 import numpy as np
 
 from peginhole.axes import AXES
-from peginhole.config import NotebookConfig, ParameterError, bounded
+from peginhole.config import NotebookConfig, ParameterError, bounded, check_number, check_range
 from peginhole.envs.dual_peg import (INIT_POSES, DirectionImpedanceWrapper, DualPegTask,
                                      make_dual_peg_env)
 from peginhole.envs.fldvtsp import (CartesianBoxWrapper, CartesianDiscreteWrapper, ImpedanceDirectionWrapper,
                                     ImpedanceResidualWrapper, PredictionGains)
 from peginhole.learn import sb3_agents
+from peginhole.learn.dynamics import DynamicsModel, Episode, make_model, prediction_error, transitions
 from peginhole.learn.fls_gains import GAIN_MAX, FuzzyGainMap
+from peginhole.learn.gps import GPSSettings, guided_policy_search
+from peginhole.learn.ilqg import QuadraticCost
 from peginhole.learn.gvf import (BEHAVIOUR_POLICY, GVF, TARGET_POLICY_1, TARGET_POLICY_2, Horde,
                                  scaled_cumulant, true_returns)
 from peginhole.learn.sb3_agents import DDPG_HYPER, build_ddpg, build_dqn
@@ -144,9 +147,23 @@ class Config(NotebookConfig):
     render_gif: bool = True
     """render the GIF of one dual-peg assembly (pybullet TinyRenderer)"""
 
+    fig19_runs: int = bounded(100, 1, 1000)
+    """evaluation runs of every Fig. 19 policy at the training fit (paper: 100)"""
+    mb_model: str = bounded("tvlg", choices=("linear", "mlp", "tvlg"))
+    """dynamics model of Dyna-DDPG and BE-DDPG (paper: linear-Gaussian for all baselines)"""
+    mb_warmup_episodes: int = bounded(30, 1, 1000)
+    """real episodes before Dyna-/BE-DDPG first fit the model (authors' code: 30)"""
+    gps_samples: int = bounded(5, 1, 100)
+    """GPS: real episodes per iteration; the iterations are train_episodes divided by this, rounded down"""
+    gps_kl_step: float = bounded(0.5, 0.001, 100.0)
+    """GPS: bound on the trajectory KL per step of the horizon"""
+    gps_action_weight: float = bounded(0.1, 1e-4, 100.0)
+    """GPS: weight of the scaled action in the quadratic cost (pose weights are 1)"""
+
     QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "train_steps": 150, "test_steps": 60,
                                        "eval_steps": 60, "fig7_episodes": 2, "chamfers_mm": [1.0],
-                                       "train_episodes": 3, "eval_runs": 2, "max_steps": 40}
+                                       "train_episodes": 3, "eval_runs": 2, "max_steps": 40,
+                                       "fig19_runs": 3, "mb_warmup_episodes": 1, "gps_samples": 1}
 
     def check(self) -> None:
         if self.goal_depth_mm > self.hole_depth_mm - 1.0:
@@ -156,10 +173,20 @@ class Config(NotebookConfig):
             raise ParameterError("gammas must list at least two distinct discount rates in increasing order")
         if self.chamfer_mm not in self.chamfers_mm:
             raise ParameterError(f"chamfer_mm = {self.chamfer_mm!r} must be one of chamfers_mm {self.chamfers_mm!r}")
+        if self.gps_samples > self.train_episodes:
+            raise ParameterError(f"gps_samples = {self.gps_samples!r} must be <= train_episodes = {self.train_episodes!r}")
         if self.eval_steps > self.test_steps:
             raise ParameterError(f"eval_steps = {self.eval_steps!r} must be <= test_steps = {self.test_steps!r}")
 
     # ---------------------------------------------------------------- derived
+    def model_based_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of :func:`train_model_based` besides the method and seed."""
+        return dict(env_kwargs=self.env_kwargs(physics_dt=self.rl_physics_dt), train_episodes=self.train_episodes,
+                    fig19_runs=self.fig19_runs, max_steps=self.max_steps, cart_step_mm=self.cart_step_mm,
+                    cart_step_deg=self.cart_step_deg, model=self.mb_model, warmup_episodes=self.mb_warmup_episodes,
+                    gps_samples=self.gps_samples, gps_kl_step=self.gps_kl_step,
+                    gps_action_weight=self.gps_action_weight)
+
     def env_kwargs(self, **overrides) -> dict[str, Any]:
         """Keyword arguments of :func:`make_env` (and of :func:`make_dual_peg_env`)."""
         kw = dict(scene=self.scene, chamfer_mm=self.chamfer_mm, hole_depth_mm=self.hole_depth_mm,
@@ -675,14 +702,17 @@ def train_and_evaluate(agent: str, seed: int, *, weights: np.ndarray | None, lea
                        env_kwargs: dict[str, Any], train_episodes: int, eval_runs: int, max_steps: int,
                        defuzzification: str = "weighted_average", fls_gain_scale: float = 1.0,
                        residual_b: float = 0.2, residual_mode: str = "clip", z_in_every_action: bool = True, cart_step_mm: float = 0.5,
-                       cart_step_deg: float = 0.25, command_sample: int = 600) -> dict[str, Any]:
+                       cart_step_deg: float = 0.25, command_sample: int = 600, fig19_runs: int = 0) -> dict[str, Any]:
     """Algorithm 2 for one agent and seed: ``train_episodes`` episodes of SB3 DQN or DDPG in
     the agent's action space (the GVF weights fixed), then ``eval_runs`` deterministic runs
     at the training fit and ``eval_runs`` at the tight fit (29.98 mm).
 
     Returns the training curves (reward and assembly time per episode, failures at the cap),
     a sample of the executed commands (for the action-space picture), the explored commands'
-    spread, and both evaluations' measures (:func:`rollouts`)."""
+    spread, and both evaluations' measures (:func:`rollouts`). With ``fig19_runs > 0`` the
+    evaluation at the training fit runs ``max(eval_runs, fig19_runs)`` times from the same
+    initial poses and ``"fig19"`` holds its first ``fig19_runs`` runs (``"eval"`` its first
+    ``eval_runs``: the same runs as without it)."""
     seed_everything(seed)
     gains = _gains(weights, learn_kwargs, defuzzification, fls_gain_scale)
     common = dict(env_kwargs=env_kwargs, max_steps=max_steps, gains=gains, residual_b=residual_b,
@@ -703,7 +733,9 @@ def train_and_evaluate(agent: str, seed: int, *, weights: np.ndarray | None, lea
     cmds = np.concatenate([e["command"] for e in train_log if e["steps"]]) if train_log else np.zeros((0, 6))
     train_steps = int(sum(e["steps"] for e in train_log))
     t1 = time.perf_counter()
-    ev = rollouts(model, env, eval_runs, seed=10_000 + seed, keep_traces=True)
+    ev = rollouts(model, env, max(eval_runs, fig19_runs), seed=10_000 + seed, keep_traces=True)
+    fig19 = first_runs(ev, fig19_runs) if fig19_runs else None
+    ev = first_runs(ev, eval_runs)
     env.close()
     tight_env = make_agent_env(agent, scene="tight", **common)
     tight = rollouts(model, tight_env, eval_runs, seed=20_000 + seed)
@@ -715,7 +747,12 @@ def train_and_evaluate(agent: str, seed: int, *, weights: np.ndarray | None, lea
             "commands": cmds[np.sort(pick)] if len(cmds) else cmds,
             "command_spread": command_spread(cmds, cart_step_mm, cart_step_deg),
             "train_steps": train_steps, "train_seconds": train_seconds, "eval_seconds": eval_seconds,
-            "eval_steps": int(ev["length"].sum() + tight["length"].sum())}
+            "eval_steps": int(ev["length"].sum() + tight["length"].sum()), "fig19": fig19}
+
+
+def first_runs(summary: dict[str, Any], n: int) -> dict[str, Any]:
+    """The first ``n`` runs of a :func:`rollouts` summary (every per-run entry cut to ``n``)."""
+    return {k: v[:n] for k, v in summary.items()}
 
 
 def command_spread(cmds: np.ndarray, step_mm: float, step_deg: float) -> float:
@@ -793,3 +830,163 @@ def assembly_frames(agent: str, *, action, gains, env_kwargs: dict[str, Any], ma
         return frames, {"steps": ep["steps"], "success": ep["success"], "final_depth": float(ep["depth"][-1])}
     finally:
         env.close()
+
+
+# ================================================================ part 3: model-based baselines, Fig. 19
+METHODS = ("Dyna-DDPG", "BE-DDPG", "GPS")
+"""the model-based baselines of Fig. 19 (section IV-C.3), beside part 2's FLDVTSP-DDPG and DDPG"""
+
+
+def record_episodes(rec: Record) -> list[Episode]:
+    """A part 1 record as dynamics-model episodes: state ``s_t`` (eq. 10, normalised), action the
+    one-hot motion direction, reward 0 (the records keep no reward). The record's last, unfinished
+    episode is kept as far as it goes."""
+    eps = []
+    for sl in rec.episodes():
+        states = np.vstack([rec.obs[sl], rec.obs_next[sl.stop - 1:sl.stop]]).astype(float)
+        actions = np.eye(len(AXES))[rec.action[sl]]
+        eps.append(Episode(states, actions, np.zeros(len(actions))))
+    return eps
+
+
+def model_force_returns(model: DynamicsModel, rec: Record, gamma: float, *, horizon: int = 50) -> np.ndarray:
+    """The force question of Fig. 10 (``C = (1 − γ) F``, terminated at the episode end) answered by
+    open-loop rollouts of a one-step ``model``: from every recorded state ``s_t``, the model steps
+    along the recorded actions to the end of the episode (at most ``horizon`` steps, each predicted
+    state clipped to [-1, 1]) and its predicted normalised wrench entries are summed as the return.
+    Returns ``(n, 6)``, comparable with the GVF's predictions and the true returns on ``rec``."""
+    check_number("horizon", horizon, integer=True)
+    check_range("horizon", horizon, 1)
+    out = np.zeros((rec.n, 6))
+    for sl, ep in zip(rec.episodes(), record_episodes(rec)):
+        T = len(ep.actions)
+        x = ep.states[:T].copy()
+        k0 = np.arange(T)
+        G = np.zeros((T, 6))
+        for j in range(min(horizon, T)):
+            live = k0 + j < T
+            k = k0[live] + j
+            x[live] = np.clip(model.predict(x[live], ep.actions[k], k), -1.0, 1.0)
+            G[live] += (1.0 - gamma) * gamma ** j * x[live, 6:12]
+        out[sl] = G
+    return out
+
+
+def model_drift_of(records: dict[str, Any], learn_kwargs: dict[str, Any], *, eval_steps: int, horizons=(1, 5, 10),
+                   kinds=("linear", "mlp", "tvlg"), seed: int = 0) -> dict[str, Any]:
+    """Section IV-C.3's one-step statistical models on part 1's data of one seed: each model kind is
+    fitted on the training record's transitions (the data the GVFs learn from) and measured on the
+    held-out behaviour record: the RMS state error after each open-loop horizon
+    (:func:`~peginhole.learn.dynamics.prediction_error`) and the RMS error of the force
+    question of Fig. 10 (``force/<ch>``, :func:`model_force_returns`) on the last ``eval_steps``
+    steps, per channel, the same window as the GVF's ``force_mu_rmse``."""
+    train_eps, test_eps = record_episodes(records["train"]), record_episodes(records["tests"]["mu"])
+    mu_rec = records["tests"]["mu"]
+    s, a, s2, t = transitions(train_eps)
+    force_gamma = learn_kwargs["force_gamma"]
+    q = questions(mu_rec, hit_force_n=learn_kwargs["hit_force_n"], gammas=learn_kwargs["gammas"],
+                  force_gamma=force_gamma)
+    truth = returns_of(q, FORCE_NAMES)
+    w = slice(mu_rec.n - eval_steps, mu_rec.n)
+    out: dict[str, Any] = {"seed": records["seed"], "state_rms": {}, "force_rmse": {}}
+    for kind in kinds:
+        m = make_model(kind, seed=seed) if kind == "mlp" else make_model(kind)
+        m.fit(s, a, s2, t)
+        out["state_rms"][kind] = prediction_error(m, test_eps, horizons)
+        out["force_rmse"][kind] = rmse(model_force_returns(m, mu_rec, force_gamma)[w], truth[w])
+    return out
+
+
+class PolicyPredictor:
+    """An ``obs -> action`` callable with SB3's ``predict(obs, deterministic)`` (for :func:`rollouts`)."""
+
+    def __init__(self, policy, low, high):
+        self.policy, self.low, self.high = policy, np.asarray(low), np.asarray(high)
+
+    def predict(self, obs, deterministic: bool = True):
+        a = np.clip(self.policy(np.asarray(obs, dtype=float)), self.low, self.high)
+        return a.astype(np.float32), None
+
+
+def gps_cost(task: DualPegTask, *, action_weight: float = 0.1, force_weight: float = 0.1) -> QuadraticCost:
+    """GPS's cost on the normalised state of eq. (10), the task's goal as a quadratic (the paper
+    gives none): unit weights on the six pose entries towards the goal pose (centred, untilted, the
+    peg tips at the goal depth), ``force_weight`` on the six wrench entries towards the target force
+    of eq. (12) (the force the expert regulates), ``action_weight`` on the scaled action."""
+    check_range("action_weight", action_weight, 1e-9)
+    check_range("force_weight", force_weight, 0.0)
+    inner = task.unwrapped
+    raw = np.concatenate([[0.0, 0.0, -inner.goal_depth, 0.0, 0.0, 0.0], -task.target_force])
+    target = task.normalise(raw)
+    q = np.array([1.0] * 6 + [force_weight] * 6)
+    return QuadraticCost(np.diag(q), action_weight * np.eye(6), target)
+
+
+def train_model_based(method: str, seed: int, *, env_kwargs: dict[str, Any], train_episodes: int, fig19_runs: int,
+                      max_steps: int, cart_step_mm: float = 0.5, cart_step_deg: float = 0.25, model: str = "tvlg",
+                      warmup_episodes: int = 30, gps_samples: int = 5, gps_kl_step: float = 0.5, gps_action_weight: float = 0.1) -> dict[str, Any]:
+    """One model-based baseline of Fig. 19 for one seed, in typical DDPG's action space and task
+    (the paper: "trained with the same settings as typical DDPG"), then ``fig19_runs``
+    deterministic runs from the initial poses of part 2's evaluation (env seed ``10_000 + seed``).
+
+    - ``"Dyna-DDPG"`` / ``"BE-DDPG"``: part 2's DDPG (Table III, the same noise decay) for
+      ``train_episodes`` episodes, with imagined transitions from the fitted ``model``
+      (:class:`~peginhole.learn.dyna.ImaginedTransitions`, the authors' code's numbers: after
+      ``warmup_episodes``, Dyna adds 5 rollouts of 50 steps and 60 extra updates per episode, BE 5
+      branches per real step). An imagined step's reward and end are eq. (11) and the task's
+      termination read off the predicted state (:class:`~peginhole.envs.dual_peg.StateReward`), so
+      only the dynamics is learned.
+    - ``"GPS"``: :func:`~peginhole.learn.gps.guided_policy_search` with ``gps_samples`` episodes of
+      ``max_steps`` per iteration for ``train_episodes // gps_samples`` iterations (the same real
+      episodes) on the cost :func:`gps_cost`; the distilled MLP is evaluated.
+
+    Returns the training episodes' and the evaluation's measures (as :func:`train_and_evaluate`),
+    the imagination counts or GPS's per-iteration history, and the wall times.
+    """
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r} is not allowed: choose from {list(METHODS)}")
+    if model not in ("linear", "mlp", "tvlg"):
+        raise ParameterError(f"model = {model!r} is not allowed: choose from ['linear', 'mlp', 'tvlg']")
+    check_number("fig19_runs", fig19_runs, integer=True)
+    check_range("fig19_runs", fig19_runs, 1)
+    seed_everything(seed)
+    common = dict(env_kwargs=env_kwargs, max_steps=max_steps, cart_step_mm=cart_step_mm, cart_step_deg=cart_step_deg)
+    env = make_agent_env("DDPG", **common)
+    t0 = time.perf_counter()
+    extra: dict[str, Any] = {}
+    if method == "GPS":
+        if train_episodes < gps_samples:
+            raise ParameterError(f"train_episodes = {train_episodes!r} must be >= gps_samples = {gps_samples!r}")
+        settings = GPSSettings(iterations=train_episodes // gps_samples, n_samples=gps_samples, horizon=max_steps,
+                               kl_step=gps_kl_step)
+        cost = gps_cost(_task_of(env), action_weight=gps_action_weight)
+        res = guided_policy_search(env, cost, settings, np.random.default_rng([seed, 19]), policy_seed=seed)
+        agent = PolicyPredictor(res.policy, env.action_space.low, env.action_space.high)
+        extra["history"] = res.history
+    else:
+        from peginhole.learn.dyna import FlaggedReplayBuffer, ImaginationSettings, ImaginedTransitions
+
+        agent = build_ddpg(env, seed=seed, replay_buffer_class=FlaggedReplayBuffer)
+        scheme = "dyna" if method == "Dyna-DDPG" else "branch"
+        settings = ImaginationSettings(scheme=scheme, warmup_episodes=warmup_episodes,
+                                       extra_updates=60 if scheme == "dyna" else 0)
+        dyn = make_model(model, seed=seed) if model == "mlp" else make_model(model)
+        task_reward = _task_of(env).state_reward()  # eq. 11 and the episode end on the predicted state
+        cb = ImaginedTransitions(dyn, settings, seed=seed, reward_fn=task_reward.reward, done_fn=task_reward.done)
+        sb3_agents.train_episodes(agent, train_episodes, max_steps, callbacks=[cb], noise_decay=DDPG_HYPER.noise_decay)
+        extra["imagination"] = cb.summary()
+    train_seconds = time.perf_counter() - t0
+    train_log = list(env.episodes)
+    t1 = time.perf_counter()
+    ev = rollouts(agent, env, fig19_runs, seed=10_000 + seed)
+    env.close()
+    return {"method": method, "seed": seed, "train": _summ(train_log, max_steps, keep_traces=False),
+            "fig19": ev, "train_steps": int(sum(e["steps"] for e in train_log)), "train_seconds": train_seconds,
+            "eval_seconds": time.perf_counter() - t1, **extra}
+
+
+def _task_of(env: gym.Env) -> DualPegTask:
+    e = env
+    while not isinstance(e, DualPegTask):
+        e = e.env
+    return e

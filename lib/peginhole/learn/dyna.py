@@ -22,7 +22,8 @@ Both are one callback, :class:`ImaginedTransitions`, over SB3's DDPG with
 :class:`FlaggedReplayBuffer`, which records for every entry whether it was imagined and its step
 inside the episode (the time index the time-varying model needs). The simulator is never stepped
 for imagination. Actions everywhere are SB3's buffer actions (scaled to [-1, 1]). The reward of an
-imagined step comes from ``reward_fn(s, a, s')`` when given, else from a ridge-regression reward
+imagined step comes from ``reward_fn(s, a, s')`` (or ``reward_fn(s, a, s', t)``, ``t`` the step index of
+``s`` inside the episode, for a reward that depends on time, e.g. eq. 11) when given, else from a ridge-regression reward
 model on ``[s, a, s']`` fitted with the dynamics (the authors' code fits "dynamics + reward");
 imagined steps end an episode only through ``done_fn(s, a, s')`` (none when not given). Predicted
 states are clipped to the observation space.
@@ -106,6 +107,16 @@ class LinearReward:
         return (np.hstack([s, a, s2]) @ self.w + self.b)[:, 0]
 
 
+def _positional_arity(fn) -> int:
+    """Positional parameters ``fn`` takes (a large number for ``*args``)."""
+    import inspect
+
+    params = inspect.signature(fn).parameters.values()
+    if any(p.kind is p.VAR_POSITIONAL for p in params):
+        return 99
+    return sum(p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) for p in params)
+
+
 # ----------------------------------------------------------------------------- settings
 @dataclass
 class ImaginationSettings:
@@ -146,7 +157,8 @@ class ImaginedTransitions(BaseCallback):
         model: the dynamics model (refitted in place on the real transitions).
         settings: :class:`ImaginationSettings`.
         seed: seed of the callback's own generator (start states, imagined action noise).
-        reward_fn: ``reward_fn(s, a, s') -> r`` on batches; ``None``: a fitted :class:`LinearReward`.
+        reward_fn: ``reward_fn(s, a, s') -> r`` or ``reward_fn(s, a, s', t) -> r`` on batches (``t``:
+            the step index of ``s`` inside its episode); ``None``: a fitted :class:`LinearReward`.
         done_fn: ``done_fn(s, a, s') -> bool`` on batches; ``None``: imagined steps never terminate.
     """
 
@@ -160,6 +172,7 @@ class ImaginedTransitions(BaseCallback):
         check_number("seed", seed, integer=True)
         self.dynamics, self.settings = model, settings
         self.reward_fn, self.done_fn = reward_fn, done_fn
+        self._reward_takes_time = reward_fn is not None and _positional_arity(reward_fn) >= 4
         self.rng = np.random.default_rng(seed)
         self.reward_model = None
         self.episodes = 0
@@ -189,8 +202,11 @@ class ImaginedTransitions(BaseCallback):
             self.reward_model = LinearReward().fit(s, a, s2, r)
         self.fits += 1
 
-    def _reward_done(self, s, a, s2):
-        r = (self.reward_fn or self.reward_model)(s, a, s2)
+    def _reward_done(self, s, a, s2, t):
+        if self._reward_takes_time:
+            r = self.reward_fn(s, a, s2, t)
+        else:
+            r = (self.reward_fn or self.reward_model)(s, a, s2)
         d = np.zeros(len(s), bool) if self.done_fn is None else np.asarray(self.done_fn(s, a, s2), bool)
         return np.asarray(r, float).reshape(len(s)), d.reshape(len(s))
 
@@ -210,7 +226,7 @@ class ImaginedTransitions(BaseCallback):
         return np.clip(self.dynamics.predict(s, a, t), space.low, space.high)
 
     def _add(self, s, a, s2, t):
-        r, d = self._reward_done(s, a, s2)
+        r, d = self._reward_done(s, a, s2, t)
         self.model.replay_buffer.add_imagined(s, s2, a, r, d, t)
         self.n_imagined += len(s)
         return d

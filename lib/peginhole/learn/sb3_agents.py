@@ -102,8 +102,10 @@ def build_dqn(env: gym.Env, *, seed: int, hyper: Hyper = DQN_HYPER, total_steps:
                seed=int(seed), device="cpu", verbose=0)
 
 
-def build_ddpg(env: gym.Env, *, seed: int, hyper: Hyper = DDPG_HYPER) -> TwoRateDDPG:
-    """SB3 DDPG on ``env`` (a ``Box`` action space) with Table III's hyperparameters."""
+def build_ddpg(env: gym.Env, *, seed: int, hyper: Hyper = DDPG_HYPER, replay_buffer_class=None) -> TwoRateDDPG:
+    """SB3 DDPG on ``env`` (a ``Box`` action space) with Table III's hyperparameters;
+    ``replay_buffer_class`` replaces SB3's ``ReplayBuffer`` (e.g. the model-based baselines'
+    :class:`~peginhole.learn.dyna.FlaggedReplayBuffer`)."""
     if not isinstance(env.action_space, gym.spaces.Box):
         raise ParameterError(f"DDPG needs a Box action space, got {env.action_space}")
     _check_hyper(hyper)
@@ -113,6 +115,7 @@ def build_ddpg(env: gym.Env, *, seed: int, hyper: Hyper = DDPG_HYPER) -> TwoRate
                        actor_learning_rate=hyper.actor_learning_rate, buffer_size=hyper.buffer_size,
                        learning_starts=hyper.learning_starts, batch_size=hyper.batch_size, tau=hyper.tau,
                        gamma=hyper.gamma, train_freq=1, gradient_steps=1, action_noise=noise,
+                       replay_buffer_class=replay_buffer_class,
                        policy_kwargs=dict(net_arch=list(hyper.hidden), activation_fn=torch.nn.Tanh),
                        seed=int(seed), device="cpu", verbose=0)
 
