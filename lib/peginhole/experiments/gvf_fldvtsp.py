@@ -48,7 +48,7 @@ from peginhole.envs.dual_peg import (INIT_POSES, DirectionImpedanceWrapper, Dual
 from peginhole.envs.fldvtsp import (CartesianBoxWrapper, CartesianDiscreteWrapper, ImpedanceDirectionWrapper,
                                     ImpedanceResidualWrapper, PredictionGains)
 from peginhole.learn import sb3_agents
-from peginhole.learn.dynamics import DynamicsModel, Episode, make_model, prediction_error, transitions
+from peginhole.learn.dynamics import MODELS, DynamicsModel, Episode, prediction_error, seeded_model, transitions
 from peginhole.learn.fls_gains import GAIN_MAX, FuzzyGainMap
 from peginhole.learn.gps import GPSSettings, guided_policy_search
 from peginhole.learn.ilqg import QuadraticCost
@@ -890,8 +890,7 @@ def model_drift_of(records: dict[str, Any], learn_kwargs: dict[str, Any], *, eva
     w = slice(mu_rec.n - eval_steps, mu_rec.n)
     out: dict[str, Any] = {"seed": records["seed"], "state_rms": {}, "force_rmse": {}}
     for kind in kinds:
-        m = make_model(kind, seed=seed) if kind == "mlp" else make_model(kind)
-        m.fit(s, a, s2, t)
+        m = seeded_model(kind, seed).fit(s, a, s2, t)
         out["state_rms"][kind] = prediction_error(m, test_eps, horizons)
         out["force_rmse"][kind] = rmse(model_force_returns(m, mu_rec, force_gamma)[w], truth[w])
     return out
@@ -945,8 +944,8 @@ def train_model_based(method: str, seed: int, *, env_kwargs: dict[str, Any], tra
     """
     if method not in METHODS:
         raise ParameterError(f"method = {method!r} is not allowed: choose from {list(METHODS)}")
-    if model not in ("linear", "mlp", "tvlg"):
-        raise ParameterError(f"model = {model!r} is not allowed: choose from ['linear', 'mlp', 'tvlg']")
+    if model not in MODELS:  # before any env is built
+        raise ParameterError(f"model = {model!r} is not allowed: choose from {list(MODELS)}")
     check_number("fig19_runs", fig19_runs, integer=True)
     check_range("fig19_runs", fig19_runs, 1)
     seed_everything(seed)
@@ -970,7 +969,7 @@ def train_model_based(method: str, seed: int, *, env_kwargs: dict[str, Any], tra
         scheme = "dyna" if method == "Dyna-DDPG" else "branch"
         settings = ImaginationSettings(scheme=scheme, warmup_episodes=warmup_episodes,
                                        extra_updates=60 if scheme == "dyna" else 0)
-        dyn = make_model(model, seed=seed) if model == "mlp" else make_model(model)
+        dyn = seeded_model(model, seed)
         task_reward = _task_of(env).state_reward()  # eq. 11 and the episode end on the predicted state
         cb = ImaginedTransitions(dyn, settings, seed=seed, reward_fn=task_reward.reward, done_fn=task_reward.done)
         sb3_agents.train_episodes(agent, train_episodes, max_steps, callbacks=[cb], noise_decay=DDPG_HYPER.noise_decay)

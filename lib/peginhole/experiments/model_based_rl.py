@@ -25,7 +25,7 @@ import numpy as np
 
 from peginhole.config import ParameterError, check_number, check_range
 from peginhole.learn.dyna import FlaggedReplayBuffer, ImaginationSettings, ImaginedTransitions
-from peginhole.learn.dynamics import DynamicsModel, Episode, make_model, prediction_error, transitions
+from peginhole.learn.dynamics import DynamicsModel, Episode, make_model, prediction_error, seeded_model, transitions
 from peginhole.learn.gps import GPSResult, GPSSettings, guided_policy_search
 from peginhole.learn.ilqg import QuadraticCost
 from peginhole.seeding import seed_everything
@@ -46,9 +46,7 @@ class ModelBasedRun:
 def _model(model, seed: int) -> DynamicsModel:
     if isinstance(model, DynamicsModel):
         return model
-    if model == "mlp":
-        return make_model("mlp", seed=seed)
-    return make_model(model)
+    return seeded_model(model, seed)
 
 
 def _train_imagined(env_fn: Callable, total_timesteps: int, settings: ImaginationSettings, model, ddpg_kwargs,

@@ -334,6 +334,11 @@ def make_model(kind: str, **kwargs) -> DynamicsModel:
     return MODELS[kind](**kwargs)
 
 
+def seeded_model(kind: str, seed: int) -> DynamicsModel:
+    """A fresh model of ``kind`` with default settings; the neural network takes ``seed``."""
+    return make_model(kind, seed=seed) if kind == "mlp" else make_model(kind)
+
+
 # ----------------------------------------------------------------------------- episodes and drift
 @dataclass
 class Episode:
@@ -413,4 +418,4 @@ def prediction_error(model: DynamicsModel, episodes: list[Episode], horizons=(1,
 
 
 __all__ = ["DynamicsModel", "Episode", "LinearDynamics", "MLPDynamics", "MODELS", "TVLGDynamics", "ridge_affine",
-           "collect_episodes", "make_model", "prediction_error", "transitions"]
+           "collect_episodes", "make_model", "prediction_error", "seeded_model", "transitions"]
