@@ -107,3 +107,37 @@ def test_bad_input_gets_one_line_naming_the_argument(call, name):
     with pytest.raises(ParameterError) as exc:
         call()
     assert "\n" not in str(exc.value) and name in str(exc.value), str(exc.value)
+
+
+def test_an_eta_whose_backward_pass_is_not_positive_definite_counts_as_too_small(monkeypatch):
+    """Where the augmented Q_uu loses positive definiteness (in floating point, at a small η with an
+    ill-conditioned fit) the bisection moves to larger η, as the reference implementation does,
+    and still returns a step inside its bound."""
+    import peginhole.learn.gps as gps
+
+    real, tried = gps._augmented_lqr, []
+
+    def fails_below(cost, old, dyn, eta):
+        tried.append(eta)
+        if eta < 1e-2:
+            raise FloatingPointError(f"the augmented Q_uu is not positive definite at eta = {eta:g}")
+        return real(cost, old, dyn, eta)
+
+    monkeypatch.setattr(gps, "_augmented_lqr", fails_below)
+    old = LinearGaussianController.constant(T, 2, [0.0], [0.5])
+    new, eta, kl = kl_trajectory_update(COST, old, _tv(), X0, 1e-4 * np.eye(2), kl_bound=2.0)
+    assert min(tried) < 1e-2 <= eta
+    assert kl <= 2.0 + 1e-9
+    assert kl == pytest.approx(trajectory_kl(new, old, _tv(), X0, 1e-4 * np.eye(2)))
+
+
+def test_a_backward_pass_that_fails_at_every_eta_is_a_one_line_error(monkeypatch):
+    import peginhole.learn.gps as gps
+
+    def never(cost, old, dyn, eta):
+        raise FloatingPointError(f"the augmented Q_uu is not positive definite at eta = {eta:g}")
+
+    monkeypatch.setattr(gps, "_augmented_lqr", never)
+    old = LinearGaussianController.constant(T, 2, [0.0], [0.5])
+    with pytest.raises(FloatingPointError, match=r"not positive definite at any eta up to 1e\+12"):
+        kl_trajectory_update(COST, old, _tv(), X0, 1e-4 * np.eye(2), kl_bound=2.0)

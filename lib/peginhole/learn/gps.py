@@ -82,8 +82,9 @@ def _augmented_lqr(cost: QuadraticCost, old: LinearGaussianController, dyn: TVLG
         cv[t] -= M.T @ P @ old.k[t]
     idx = np.minimum(np.arange(T), dyn.horizon - 1)
     out = lqr_backward(dyn.A[idx], dyn.B[idx], dyn.c[idx], C, cv)
-    if out is None:  # pragma: no cover - C_uu holds S̄⁻¹ > 0, so Q_uu is positive definite
-        raise FloatingPointError("the augmented Q_uu is not positive definite")
+    if out is None:  # C_uu holds S̄⁻¹ > 0, so Q_uu > 0 in exact arithmetic; in floating point a
+        # small η with a poorly conditioned fit can lose it (seen on the dual-peg task)
+        raise FloatingPointError(f"the augmented Q_uu is not positive definite at eta = {eta:g}")
     K, k, cov = out
     return LinearGaussianController(K, k, cov)
 
@@ -95,29 +96,46 @@ def kl_trajectory_update(cost: QuadraticCost, old: LinearGaussianController, dyn
 
     Bisection on ``log η`` over ``eta_range`` (larger ``η``: closer to ``old``); when even the
     smallest ``η`` stays inside the bound, its controller (nearly the unconstrained LQG optimum)
-    is returned. Returns ``(controller, η, KL)``.
+    is returned. An ``η`` at which the backward pass loses positive definiteness counts as too
+    small, as in the reference implementation (which raises ``η`` until ``Q_uu`` is positive
+    definite). When no ``η`` meets the bound, the controller at the largest is returned with its
+    KL above the bound, as the reference implementation does (it warns and goes on); the caller
+    sees the KL. Returns ``(controller, η, KL)``.
     """
     check_range("kl_bound", kl_bound, 0.0)
     lo, hi = np.log(eta_range[0]), np.log(eta_range[1])
-    new = _augmented_lqr(cost, old, dynamics, np.exp(lo))
-    kl = trajectory_kl(new, old, dynamics, x0_mean, x0_cov)
-    if kl <= kl_bound:
-        return new, float(np.exp(lo)), kl
+    first = _update_at(cost, old, dynamics, float(np.exp(lo)), x0_mean, x0_cov)
+    if first is not None and first[1] <= kl_bound:
+        return first[0], float(np.exp(lo)), first[1]
     best = None
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)
-        cand = _augmented_lqr(cost, old, dynamics, np.exp(mid))
-        kl = trajectory_kl(cand, old, dynamics, x0_mean, x0_cov)
-        if kl > kl_bound:
+        res = _update_at(cost, old, dynamics, float(np.exp(mid)), x0_mean, x0_cov)
+        if res is None or res[1] > kl_bound:  # too far from old, or not positive definite: η too small
             lo = mid
         else:
-            hi, best = mid, (cand, float(np.exp(mid)), kl)
-            if kl > 0.9 * kl_bound:
+            hi, best = mid, (res[0], float(np.exp(mid)), res[1])
+            if res[1] > 0.9 * kl_bound:
                 break
     if best is None:
-        cand = _augmented_lqr(cost, old, dynamics, np.exp(hi))
-        best = (cand, float(np.exp(hi)), trajectory_kl(cand, old, dynamics, x0_mean, x0_cov))
+        res = _update_at(cost, old, dynamics, float(np.exp(hi)), x0_mean, x0_cov)
+        if res is None:
+            raise FloatingPointError(
+                f"the KL step's Q_uu is not positive definite at any eta up to {eta_range[1]:g}: "
+                "the fitted dynamics are too ill-conditioned for the backward pass")
+        best = (res[0], float(np.exp(hi)), res[1])
     return best
+
+
+def _update_at(cost: QuadraticCost, old: LinearGaussianController, dynamics: TVLGDynamics, eta: float,
+               x0_mean, x0_cov) -> tuple[LinearGaussianController, float] | None:
+    """The augmented-LQR controller at ``eta`` and its ``KL(p || old)``, or ``None`` where its
+    backward pass is not positive definite."""
+    try:
+        new = _augmented_lqr(cost, old, dynamics, eta)
+    except FloatingPointError:
+        return None
+    return new, trajectory_kl(new, old, dynamics, x0_mean, x0_cov)
 
 
 # ----------------------------------------------------------------------------- the neural policy
