@@ -141,3 +141,21 @@ def test_a_backward_pass_that_fails_at_every_eta_is_a_one_line_error(monkeypatch
     old = LinearGaussianController.constant(T, 2, [0.0], [0.5])
     with pytest.raises(FloatingPointError, match=r"not positive definite at any eta up to 1e\+12"):
         kl_trajectory_update(COST, old, _tv(), X0, 1e-4 * np.eye(2), kl_bound=2.0)
+
+
+def test_beyond_the_fitted_horizon_the_kl_step_holds_the_last_state_instead_of_extrapolating():
+    """Samples that all ended after 5 steps give a 5-step fit; over a 100-step controller the
+    unstable last step (A = 3 I) extrapolated would grow V_xx like 9^95. Held at the last state,
+    as episode_cost charges it, the step is finite and inside its bound."""
+    n_fit, horizon = 5, 100
+    A3 = np.tile(3.0 * np.eye(2), (n_fit, 1, 1))
+    dyn = TVLGDynamics.from_matrices(A3, np.tile(B, (n_fit, 1, 1)), noise_cov=np.tile(1e-4 * np.eye(2), (n_fit, 1, 1)))
+    old = LinearGaussianController.constant(horizon, 2, [0.0], [0.5])
+    new, eta, kl = kl_trajectory_update(COST, old, dyn, X0, 1e-4 * np.eye(2), kl_bound=2.0)
+    assert np.all(np.isfinite(new.K)) and np.all(np.isfinite(new.k))
+    assert 0.0 < kl <= 2.0 + 1e-9
+    mu, sig = X0.copy(), 1e-4 * np.eye(2)
+    from peginhole.learn.gps import _propagate
+    held = _propagate(new, dyn, n_fit, mu, sig)
+    np.testing.assert_array_equal(held[0], mu)
+    np.testing.assert_array_equal(held[1], sig)

@@ -59,7 +59,9 @@ def trajectory_kl(new: LinearGaussianController, old: LinearGaussianController, 
 
 
 def _propagate(ctrl: LinearGaussianController, dyn: TVLGDynamics, t: int, mu, sig):
-    j = min(t, dyn.horizon - 1)
+    if t >= dyn.horizon:  # beyond the samples: held at the last state (see _planning_dynamics)
+        return mu, sig
+    j = t
     K = ctrl.K[t]
     mu_u = K @ mu + ctrl.k[t]
     sxu = sig @ K.T
@@ -71,6 +73,18 @@ def _propagate(ctrl: LinearGaussianController, dyn: TVLGDynamics, t: int, mu, si
     return mu2, 0.5 * (sig2 + sig2.T)
 
 
+def _planning_dynamics(dyn: TVLGDynamics, T: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``A_t, B_t, c_t`` for ``t < T``: the fit where the samples reach, and beyond its horizon
+    (every sample ended earlier) the absorbing state that :func:`episode_cost` charges, held with
+    no effect of the action (``A = I, B = 0, c = 0``, no noise). Extrapolating the last fitted
+    step instead lets an unstable fit of a few samples grow ``V_xx`` without bound."""
+    n, m = dyn.B.shape[1], dyn.B.shape[2]
+    h = min(dyn.horizon, T)
+    A, B, c = np.tile(np.eye(n), (T, 1, 1)), np.zeros((T, n, m)), np.zeros((T, n))
+    A[:h], B[:h], c[:h] = dyn.A[:h], dyn.B[:h], dyn.c[:h]
+    return A, B, c
+
+
 def _augmented_lqr(cost: QuadraticCost, old: LinearGaussianController, dyn: TVLGDynamics, eta: float):
     T, n = old.horizon, cost.state_dim
     C, cv = cost.quadratic(T)
@@ -80,8 +94,7 @@ def _augmented_lqr(cost: QuadraticCost, old: LinearGaussianController, dyn: TVLG
         P = np.linalg.inv(old.cov[t])
         C[t] += M.T @ P @ M
         cv[t] -= M.T @ P @ old.k[t]
-    idx = np.minimum(np.arange(T), dyn.horizon - 1)
-    out = lqr_backward(dyn.A[idx], dyn.B[idx], dyn.c[idx], C, cv)
+    out = lqr_backward(*_planning_dynamics(dyn, T), C, cv)
     if out is None:  # C_uu holds S̄⁻¹ > 0, so Q_uu > 0 in exact arithmetic; in floating point a
         # small η with a poorly conditioned fit can lose it (seen on the dual-peg task)
         raise FloatingPointError(f"the augmented Q_uu is not positive definite at eta = {eta:g}")
