@@ -8,7 +8,8 @@ from peginhole.config import ParameterError
 from peginhole.envs.linear_system import LinearSystemEnv
 from peginhole.experiments.model_based_rl import train_gps
 from peginhole.learn.dynamics import LinearDynamics, TVLGDynamics, collect_episodes
-from peginhole.learn.gps import GPSSettings, episode_cost, kl_trajectory_update, trajectory_kl
+import peginhole.learn.gps as gps
+from peginhole.learn.gps import GPSSettings, _propagate, episode_cost, kl_trajectory_update, trajectory_kl
 from peginhole.learn.ilqg import LinearGaussianController, QuadraticCost, ilqg
 
 A = np.array([[1.0, 0.1], [0.0, 1.0]])
@@ -113,8 +114,6 @@ def test_an_eta_whose_backward_pass_is_not_positive_definite_counts_as_too_small
     """Where the augmented Q_uu loses positive definiteness (in floating point, at a small η with an
     ill-conditioned fit) the bisection moves to larger η, as the reference implementation does,
     and still returns a step inside its bound."""
-    import peginhole.learn.gps as gps
-
     real, tried = gps._augmented_lqr, []
 
     def fails_below(cost, old, dyn, eta):
@@ -132,8 +131,6 @@ def test_an_eta_whose_backward_pass_is_not_positive_definite_counts_as_too_small
 
 
 def test_a_backward_pass_that_fails_at_every_eta_is_a_one_line_error(monkeypatch):
-    import peginhole.learn.gps as gps
-
     def never(cost, old, dyn, eta):
         raise FloatingPointError(f"the augmented Q_uu is not positive definite at eta = {eta:g}")
 
@@ -155,7 +152,6 @@ def test_beyond_the_fitted_horizon_the_kl_step_holds_the_last_state_instead_of_e
     assert np.all(np.isfinite(new.K)) and np.all(np.isfinite(new.k))
     assert 0.0 < kl <= 2.0 + 1e-9
     mu, sig = X0.copy(), 1e-4 * np.eye(2)
-    from peginhole.learn.gps import _propagate
     held = _propagate(new, dyn, n_fit, mu, sig)
     np.testing.assert_array_equal(held[0], mu)
     np.testing.assert_array_equal(held[1], sig)

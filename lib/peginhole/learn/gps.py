@@ -61,15 +61,14 @@ def trajectory_kl(new: LinearGaussianController, old: LinearGaussianController, 
 def _propagate(ctrl: LinearGaussianController, dyn: TVLGDynamics, t: int, mu, sig):
     if t >= dyn.horizon:  # beyond the samples: held at the last state (see _planning_dynamics)
         return mu, sig
-    j = t
     K = ctrl.K[t]
     mu_u = K @ mu + ctrl.k[t]
     sxu = sig @ K.T
     suu = K @ sig @ K.T + ctrl.cov[t]
-    F = np.hstack([dyn.A[j], dyn.B[j]])
+    F = np.hstack([dyn.A[t], dyn.B[t]])
     sz = np.block([[sig, sxu], [sxu.T, suu]])
-    mu2 = F @ np.concatenate([mu, mu_u]) + dyn.c[j]
-    sig2 = F @ sz @ F.T + dyn.noise_cov[j]
+    mu2 = F @ np.concatenate([mu, mu_u]) + dyn.c[t]
+    sig2 = F @ sz @ F.T + dyn.noise_cov[t]
     return mu2, 0.5 * (sig2 + sig2.T)
 
 
