@@ -217,3 +217,19 @@ def test_runs_at_the_papers_budgets_record_their_wall_time_for_the_targets(tmp_p
     cut = make_plan(build_dir=str(tmp_path / "b"), only=["01"], jobs=1, params=[("seeds", "2")])
     assert reproduce(cut, log=False) == 0  # a cut budget is not a measurement of the targets
     assert "_runs" not in json.loads((cut.results_dir / "timings.json").read_text())
+
+
+def test_a_run_resumed_from_cached_stages_does_not_record_its_time(tmp_path, monkeypatch, capsys):
+    import peginhole.runner as runner
+
+    monkeypatch.setattr(runner, "_execute", lambda *a, **k: {"ok": True, "seconds": 1.0})
+    plan = make_plan(build_dir=str(tmp_path / "a"), only=["01", "04"], jobs=1)
+    stage = plan.cache_dir / "01_search_mlp" / paths.source_digest() / "joblib" / "f" / "0a1b"
+    stage.mkdir(parents=True)
+    (stage / "output.pkl").write_bytes(b"")
+    assert runner.cached_stages(plan, "01_search_mlp") == 1 and runner.cached_stages(plan, "04_passive_compliance") == 0
+    assert reproduce(plan, log=False) == 0
+    timings = json.loads((plan.results_dir / "timings.json").read_text())
+    assert "04_passive_compliance" in timings and "01_search_mlp" not in timings
+    assert "_runs" not in timings  # the pair's wall time includes a resumed notebook
+    assert "01_search_mlp reused 1 cached stage(s)" in capsys.readouterr().out

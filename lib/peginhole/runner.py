@@ -15,7 +15,8 @@
   itself (a static ``N // running`` split left a core idle for the last third of a full run).
 - ``-p name value`` overrides a parameter (the value is parsed as YAML: ``3``, ``0.5``,
   ``true``, ``[1, 2]``) in every selected notebook that has it; an unknown name is an error.
-- ``--fresh`` deletes the selected notebooks' caches first, so every stage is recomputed.
+- ``--fresh`` deletes the selected notebooks' caches first, so every stage is recomputed. A notebook
+  that reuses cached stages (a resumed run) is not timed: its seconds would not be its run time.
 - ``--scheduler ADDRESS`` (or the environment variable ``PEGINHOLE_SCHEDULER``) sends the
   notebooks, and inside them their independent seeds, to a running Dask cluster
   (:mod:`peginhole.cluster`) instead of local processes; the results are the same.
@@ -225,6 +226,13 @@ def _execute(key: str, src: Path, dst: Path, parameters: dict[str, Any], log: bo
     return {"ok": True, "seconds": time.perf_counter() - t0}
 
 
+def cached_stages(plan: Plan, stem: str) -> int:
+    """How many stages of notebook ``stem`` are cached for today's package source (0: a run computes all)."""
+    if plan.cache_dir is None:
+        return 0
+    return sum(1 for _ in (plan.cache_dir / stem / paths.source_digest()).glob("**/output.pkl"))
+
+
 def clear_caches(plan: Plan) -> None:
     """Delete the cached stages of the plan's notebooks (``--fresh``); other notebooks keep theirs."""
     if plan.cache_dir is not None:
@@ -251,6 +259,8 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
         print("peginhole: parameters differ from the committed ones, so the reference notebooks and "
               f"results/ stay as they are; output in {paths.relative(paths.CUSTOM_DIR)} "
               "(--in-place rewrites the reference)", flush=True)
+    # a notebook that reuses cached stages of an earlier run is resumed, not timed
+    reused = {path.stem: cached_stages(plan, path.stem) for path in plan.notebooks.values()}
     t_start = time.perf_counter()
     if plan.scheduler:
         calls = [{"key": k, "src": s, "dst": d, "parameters": p} for k, s, d, p in tasks]
@@ -265,8 +275,12 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
     timings: dict[str, float] = {}
     for (key, src, dst, _), out in zip(tasks, outcomes):
         if out["ok"]:
-            timings[src.stem] = round(out["seconds"], 1)
             print(f"peginhole: {src.stem} done in {out['seconds']:.0f} s", flush=True)
+            if reused[src.stem]:
+                print(f"peginhole: {src.stem} reused {reused[src.stem]} cached stage(s) of an earlier run, "
+                      "so this is not recorded as its run time (--fresh recomputes every stage)", flush=True)
+            else:
+                timings[src.stem] = round(out["seconds"], 1)
             if plan.in_place:
                 shutil.copyfile(dst, src)
         else:
@@ -282,7 +296,7 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
         machine = f"Dask cluster, {workers} workers, {threads} threads"
     else:
         machine = f"{os.cpu_count()} cores"
-    if not failed and plan.at_budget:
+    if not failed and plan.at_budget and not any(reused.values()):
         # the wall time of this set of notebooks run together (the README's targets use it)
         run_key = "+".join(sorted(plan.notebooks))
         timings.setdefault("_runs", {})[run_key] = {
