@@ -40,6 +40,30 @@ def test_committed_notebook_outputs_carry_no_noise(key):
     assert not found, f"{discover()[key].name}: {found[0][0]} in cell {found[0][1]}: {found[0][2]!r}"
 
 
+@pytest.mark.parametrize("key", sorted(discover()))
+def test_committed_notebook_metadata_carries_no_machine_path(key):
+    import json
+
+    meta = json.dumps(nbformat.read(discover()[key], as_version=4).metadata)
+    assert not NOISE["absolute path"].search(meta), f"{discover()[key].name}: {meta[:200]}"
+
+
+def test_publishing_an_executed_notebook_makes_its_papermill_paths_relative(tmp_path, monkeypatch):
+    from peginhole.runner import publish
+
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["papermill"] = {"input_path": "/home/someone/peginhole/notebooks/x.ipynb",
+                                "output_path": "/home/someone/peginhole/build/full/notebooks/x.ipynb"}
+    executed = tmp_path / "build" / "full" / "notebooks" / "x.ipynb"
+    executed.parent.mkdir(parents=True)
+    nbformat.write(nb, executed)
+    monkeypatch.setattr(paths, "REPO_ROOT", tmp_path)
+    (tmp_path / "notebooks").mkdir()
+    publish(executed, tmp_path / "notebooks" / "x.ipynb")
+    meta = nbformat.read(tmp_path / "notebooks" / "x.ipynb", as_version=4).metadata["papermill"]
+    assert meta == {"input_path": "notebooks/x.ipynb", "output_path": "build/full/notebooks/x.ipynb"}
+
+
 def test_the_noise_patterns_catch_what_they_name():
     assert NOISE["absolute path"].search("saved: /work/main/results/x.npz")
     assert not NOISE["absolute path"].search("saved: results/data/x.npz (load with np.load)")

@@ -226,6 +226,19 @@ def _execute(key: str, src: Path, dst: Path, parameters: dict[str, Any], log: bo
     return {"ok": True, "seconds": time.perf_counter() - t0}
 
 
+def publish(executed: Path, reference: Path) -> None:
+    """Copy an executed notebook over the reference one, with papermill's record of its input and
+    output paths (absolute paths of the machine that ran it) as repository paths: the input is the
+    reference notebook, the output the executed copy."""
+    import nbformat
+
+    nb = nbformat.read(executed, as_version=4)
+    meta = nb.metadata.get("papermill")
+    if meta is not None:
+        meta["input_path"], meta["output_path"] = paths.relative(reference), paths.relative(executed)
+    nbformat.write(nb, reference)
+
+
 def cached_stages(plan: Plan, stem: str) -> int:
     """How many stages of notebook ``stem`` are cached for today's package source (0: a run computes all)."""
     if plan.cache_dir is None:
@@ -282,7 +295,7 @@ def reproduce(plan: Plan, *, fresh: bool = False, log: bool = True) -> int:
             else:
                 timings[src.stem] = round(out["seconds"], 1)
             if plan.in_place:
-                shutil.copyfile(dst, src)
+                publish(dst, src)
         else:
             failed += 1
             print(f"error: notebook {src.stem} failed in {out['error']} (see {dst})",

@@ -45,7 +45,8 @@ def curve_with_ci(ax, curves, *, x=None, label: str | None = None, color=None, s
 
 def bars_beside_paper(ax, labels: Sequence[str], ours: Sequence[Sequence[float]],
                       paper: Sequence[float | None], *, ylabel: str = "", width: float = 0.38):
-    """Grouped bars: ours (mean ± 95% CI over seeds, dots per seed) beside the paper's values."""
+    """Grouped bars: ours (mean ± 95% CI over seeds, dots per seed) beside the paper's values
+    (``None`` where the paper gives none; without any, no paper bars and no legend entry)."""
     x = np.arange(len(labels))
     means, halves = zip(*(mean_ci(np.asarray(v)[:, None]) for v in ours))
     means = np.array([m[0] for m in means])
@@ -54,7 +55,8 @@ def bars_beside_paper(ax, labels: Sequence[str], ours: Sequence[Sequence[float]]
     for xi, vals in zip(x, ours):
         ax.plot(np.full(len(vals), xi - width / 2), vals, "k.", ms=3, alpha=0.6)
     pv = np.array([np.nan if p is None else p for p in paper], dtype=float)
-    ax.bar(x + width / 2, pv, width, label="paper", color="0.7")
+    if np.isfinite(pv).any():  # no "paper" entry in the legend where the paper gives no values
+        ax.bar(x + width / 2, pv, width, label="paper", color="0.7")
     ax.set_xticks(x, labels)
     ax.set_ylabel(ylabel)
     ax.legend(frameon=False)
