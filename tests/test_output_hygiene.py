@@ -1,6 +1,7 @@
 """What a reader sees: no machine paths, engine banners or warnings in outputs; one progress line
 per loop in an executed notebook."""
 
+import json
 import re
 import subprocess
 import sys
@@ -42,8 +43,6 @@ def test_committed_notebook_outputs_carry_no_noise(key):
 
 @pytest.mark.parametrize("key", sorted(discover()))
 def test_committed_notebook_metadata_carries_no_machine_path(key):
-    import json
-
     meta = json.dumps(nbformat.read(discover()[key], as_version=4).metadata)
     assert not NOISE["absolute path"].search(meta), f"{discover()[key].name}: {meta[:200]}"
 

@@ -224,7 +224,8 @@ def test_a_run_resumed_from_cached_stages_does_not_record_its_time(tmp_path, mon
 
     monkeypatch.setattr(runner, "_execute", lambda *a, **k: {"ok": True, "seconds": 1.0})
     plan = make_plan(build_dir=str(tmp_path / "a"), only=["01", "04"], jobs=1)
-    stage = plan.cache_dir / "01_search_mlp" / paths.source_digest() / "joblib" / "f" / "0a1b"
+    cfg = NotebookConfig.create(out_dir=str(tmp_path / "r"), cache_dir=str(plan.cache_dir))
+    stage = Run("01_search_mlp", cfg).cache_dir / "joblib" / "f" / "0a1b"  # where the notebook's run caches
     stage.mkdir(parents=True)
     (stage / "output.pkl").write_bytes(b"")
     assert runner.cached_stages(plan, "01_search_mlp") == 1 and runner.cached_stages(plan, "04_passive_compliance") == 0

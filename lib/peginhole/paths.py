@@ -52,6 +52,12 @@ def source_digest(package_dir: Path = PACKAGE_DIR) -> str:
     return h.hexdigest()[:12]
 
 
+def stage_cache(cache_root: Path, notebook: str) -> Path:
+    """The folder of ``notebook``'s cached stages for today's package source, under ``cache_root``
+    (:func:`cache_dir`): ``<cache_root>/<notebook>/<source digest>``."""
+    return cache_root / notebook / source_digest()
+
+
 def relative(path: str | Path) -> str:
     """``path`` as a reader of the repository sees it: relative to the repository root when it
     lies inside it (``results/figures/...``), else unchanged. Used wherever a path is printed,

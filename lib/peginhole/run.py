@@ -54,8 +54,8 @@ class Run:
         self.data_dir = self.results_dir / "data" / notebook
         # keyed by the package's source too, so a changed library never serves stale stages;
         # caches of older sources are removed
-        notebook_cache = paths.cache_dir(cfg.quick, cfg.cache_dir) / notebook
-        self.cache_dir = notebook_cache / paths.source_digest()
+        self.cache_dir = paths.stage_cache(paths.cache_dir(cfg.quick, cfg.cache_dir), notebook)
+        notebook_cache = self.cache_dir.parent
         if notebook_cache.exists():
             for old in notebook_cache.iterdir():
                 if old.is_dir() and old != self.cache_dir:

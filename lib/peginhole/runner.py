@@ -243,7 +243,7 @@ def cached_stages(plan: Plan, stem: str) -> int:
     """How many stages of notebook ``stem`` are cached for today's package source (0: a run computes all)."""
     if plan.cache_dir is None:
         return 0
-    return sum(1 for _ in (plan.cache_dir / stem / paths.source_digest()).glob("**/output.pkl"))
+    return sum(1 for _ in paths.stage_cache(plan.cache_dir, stem).glob("**/output.pkl"))
 
 
 def clear_caches(plan: Plan) -> None:
