@@ -34,7 +34,8 @@ ALLOWED = {
     "jobs": set(),
     "timings": set(),  # the timings record; imports only neutral modules (projection)
     "runner": {"ledger", "jobs", "timings"},
-    "__main__": {"ledger", "runner", "timings"},
+    "verify": set(),  # compares claims files; imports only neutral modules (tables)
+    "__main__": {"ledger", "runner", "timings", "verify"},
     "__init__": {"envs"},
 }
 for name in NEUTRAL:
