@@ -36,7 +36,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from peginhole import cluster, paths
+from peginhole import cluster, paths, seeding
 
 ERR = "process.err"  # the job's standard error, in its stage folder
 TMP = "tmp"  # the job's temporary directory (TMPDIR), in its stage folder
@@ -90,8 +90,8 @@ def run(job: Job, stop: Callable[[], bool] = lambda: False) -> dict[str, Any]:
     stage.mkdir(parents=True)
     (stage / "job.json").write_text(json.dumps(asdict(job)))
     (stage / TMP).mkdir()
-    env = {**os.environ, paths.STAGE_ENV: str(job.stage_results), paths.STAGE_FOR_ENV: job.results_dir,
-           "TMPDIR": str(stage / TMP)}
+    env = {**os.environ, **seeding.pinned_kernels_env(), paths.STAGE_ENV: str(job.stage_results),
+           paths.STAGE_FOR_ENV: job.results_dir, "TMPDIR": str(stage / TMP)}
     if job.scheduler is not None:
         env[cluster.SCHEDULER_ENV] = job.scheduler
     if stop():

@@ -3,12 +3,17 @@
 Call :func:`seed_everything` once per run (or per independent seed inside a run) and hand
 the returned ``np.random.Generator`` -- or seeds drawn from it -- to simulators and envs.
 Nothing else in the package seeds global state.
+
+Besides the seeds, the arithmetic: :func:`pinned_kernels_env` is the environment the runner gives
+every notebook process, so that machines of different CPU models run the same linear-algebra kernels.
 """
 
 from __future__ import annotations
 
 import os
 import random
+from collections.abc import Mapping
+from pathlib import Path
 
 import numpy as np
 
@@ -51,3 +56,31 @@ def spawn_seeds(seed: int, n: int) -> list[int]:
         raise ValueError(f"n must be non-negative, got {n}")
     children = np.random.SeedSequence(seed).spawn(n)
     return [int(c.generate_state(1, dtype=np.uint32)[0]) for c in children]
+
+
+BLAS_CORE = "Haswell"
+"""OpenBLAS kernel family a notebook process is pinned to on a CPU with AVX2 and FMA (numpy's
+OpenBLAS picks it itself on the project's AMD EPYC machine; on an AVX-512 CPU it would pick other
+kernels whose sums differ in the last bits, and contact episodes amplify such bits into other results)"""
+
+
+def cpu_flags(cpuinfo: Path = Path("/proc/cpuinfo")) -> set[str]:
+    """The CPU's feature flags from ``/proc/cpuinfo`` (empty where there is none, e.g. not Linux)."""
+    try:
+        text = cpuinfo.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return set()
+    line = next((ln for ln in text.splitlines() if ln.startswith("flags")), "")
+    return set(line.partition(":")[2].split())
+
+
+def pinned_kernels_env(environ: Mapping[str, str] | None = None, flags: set[str] | None = None) -> dict[str, str]:
+    """Variables to add to a process's environment before it imports numpy: ``OPENBLAS_CORETYPE`` =
+    :data:`BLAS_CORE` where the CPU has AVX2 and FMA (``flags``; default: this CPU's) and the user has
+    not set it (``environ``; default: ``os.environ``). Elsewhere nothing: forcing those kernels on a
+    CPU without the instructions would crash, and such a CPU's results may differ in the last bits."""
+    environ = os.environ if environ is None else environ
+    flags = cpu_flags() if flags is None else flags
+    if "OPENBLAS_CORETYPE" in environ or not {"avx2", "fma"} <= flags:
+        return {}
+    return {"OPENBLAS_CORETYPE": BLAS_CORE}
