@@ -41,7 +41,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import pymunk
-import pymunk.batch as pb
+import pymunk.batch as pymunk_batch
 
 from peginhole.config import ParameterError
 
@@ -237,9 +237,9 @@ class PlanarArmSim:
             space.add(peg)
             self._peg_bodies.append(parent)
         self.space = space
-        self._tbuf = pb.Buffer()
+        self._tbuf = pymunk_batch.Buffer()
         self._tbuf.set_float_buf(self._torque)
-        self._buf = pb.Buffer()
+        self._buf = pymunk_batch.Buffer()
         self.tau[:] = 0.0
         self.time = 0.0
 
@@ -268,24 +268,24 @@ class PlanarArmSim:
             raise RuntimeError("call reset() before step()")
         space, tview, tau, b = self.space, self._tview, self.tau, self.b
         buf, tbuf, nb = self._buf, self._tbuf, self.n * 6
-        av = pb.BodyFields.ANGULAR_VELOCITY
+        av = pymunk_batch.BodyFields.ANGULAR_VELOCITY
         for _ in range(n_steps):
             buf.clear()
-            pb.get_space_bodies(space, av, buf)
+            pymunk_batch.get_space_bodies(space, av, buf)
             w = np.frombuffer(buf.float_buf(), count=nb).reshape(self.n, 3, 2)
             damp = b * (w[:, :, 1] - w[:, :, 0])  # b dphi/dt
             tview[:, :, 0] = tau + damp  # rotor: actuator torque, damper reaction
             tview[:, :, 1] = -damp  # link: damper
             tview[:, :2, 1] -= tau[:, 1:]  # stator of joint i+1 is mounted on link i
-            pb.set_space_bodies(space, pb.BodyFields.TORQUE, tbuf)
+            pymunk_batch.set_space_bodies(space, pymunk_batch.BodyFields.TORQUE, tbuf)
             space.step(self.dt)
         self.time += n_steps * self.dt
 
     # ------------------------------------------------------------- state
     def _fields(self, fields) -> np.ndarray:
-        layout = pb.get_body_layout(fields)
+        layout = pymunk_batch.get_body_layout(fields)
         self._buf.clear()
-        pb.get_space_bodies(self.space, fields, self._buf)
+        pymunk_batch.get_space_bodies(self.space, fields, self._buf)
         stride = layout.float_stride
         return np.frombuffer(self._buf.float_buf(), count=self.n * 6 * stride).reshape(
             self.n, 3, 2, stride).copy()
@@ -293,7 +293,7 @@ class PlanarArmSim:
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         """True ``(theta, phi)`` [rad], each ``(n_arms, 3)``: link joint angles and spring
         displacements (paper's state x)."""
-        ang = self._fields(pb.BodyFields.ANGLE)[..., 0]
+        ang = self._fields(pymunk_batch.BodyFields.ANGLE)[..., 0]
         link = ang[:, :, 1]
         theta = np.diff(link, axis=1, prepend=0.0)
         phi = link - ang[:, :, 0]
@@ -301,7 +301,7 @@ class PlanarArmSim:
 
     def joint_rates(self) -> tuple[np.ndarray, np.ndarray]:
         """True ``(dtheta/dt, dphi/dt)`` [rad/s], each ``(n_arms, 3)``."""
-        w = self._fields(pb.BodyFields.ANGULAR_VELOCITY)[..., 0]
+        w = self._fields(pymunk_batch.BodyFields.ANGULAR_VELOCITY)[..., 0]
         return np.diff(w[:, :, 1], axis=1, prepend=0.0), w[:, :, 1] - w[:, :, 0]
 
     def measure(self) -> tuple[np.ndarray, np.ndarray]:
@@ -344,7 +344,7 @@ class PlanarArmSim:
 
     def energy(self) -> np.ndarray:
         """Mechanical energy [J] per arm: kinetic energy of every body plus spring energy."""
-        f = self._fields(pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY)
+        f = self._fields(pymunk_batch.BodyFields.VELOCITY | pymunk_batch.BodyFields.ANGULAR_VELOCITY)
         v2 = f[..., 0] ** 2 + f[..., 1] ** 2
         w2 = f[..., 2] ** 2
         m = np.empty((3, 2))
