@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from peginhole import projection
+from peginhole.tables import markdown_table
 
 TASKS_FILE = "tasks.json"
 """the file a run under the runner writes its segments to, in its stage's results folder"""
@@ -157,17 +158,18 @@ def current_collection(timings: dict[str, Any], every: set[str]) -> dict | None:
     return whole if whole and set(whole.get("notebooks", ())) == every else None
 
 
-def _separate_runs(timings: dict[str, Any], needed: set[str], notebooks: dict[str, Path], limit: float) -> str:
+def _separate_runs(timings: dict[str, Any], needed: set[str], notebooks: dict[str, Path],
+                   limit: float) -> tuple[str, str]:
     """The last two cells of a target row measured in no single run: the sum of the needed
     notebooks' latest separate full runs, when every one has run, with the verdict that sum
     allows (over the limit: no; within it: undecided until one run measures it)."""
     seconds = [timings.get(notebooks[k].stem) for k in sorted(needed) if k in notebooks]
     if not seconds or any(not isinstance(v, (int, float)) for v in seconds):
-        return "not measured yet | – |"
+        return "not measured yet", "–"
     minutes = sum(seconds) / 60
     verdict = "no (by the sum)" if minutes > limit else "not measured in one run"
     return (f"not measured in one run; the notebooks' latest separate full runs add up to "
-            f"{minutes:.1f} min | {verdict} |")
+            f"{minutes:.1f} min", verdict)
 
 
 def _stale(entry: dict[str, Any], needed: set[str], notebooks: dict[str, Path],
@@ -195,14 +197,14 @@ def targets_markdown(timings: dict[str, Any], claims: dict[str, Any] | None, not
             total[nb] += 1
             measured[nb] += entry.get("n", 0) > 0
     lines = ["Targets of a full run (`python -m peginhole reproduce`, the papers' budgets) on the project's "
-             "2-core machine, beside the latest measured wall time, generated from `results/timings.json`:", "",
-             "| target | limit | measured wall time | within the limit |", "|---|---|---|---|"]
-    notes = []
+             "2-core machine, beside the latest measured wall time, generated from `results/timings.json`:", ""]
+    rows, notes = [], []
     for t in TARGETS:
         needed = set(t.notebooks) or every
         found = _measured_run(timings, needed, every)
         if found is None:
-            lines.append(f"| {t.what} | ≤ {t.minutes:g} min | {_separate_runs(timings, needed, notebooks, t.minutes)}")
+            wall, verdict = _separate_runs(timings, needed, notebooks, t.minutes)
+            rows.append(_target_row(t, wall, verdict))
             for k in sorted(needed):
                 if claims is not None and 0 < measured[k] < total[k]:
                     notes.append(f"{notebooks[k].stem} recorded {measured[k]} of its {total[k]} claims in its latest "
@@ -228,13 +230,18 @@ def targets_markdown(timings: dict[str, Any], claims: dict[str, Any] | None, not
                          "changed by a later run that was not timed (or before runs recorded what they measured).")
         elif empty:
             verdict = "not yet measured (" + ", ".join(notebooks[k].stem for k in empty) + " recorded no claims)"
-        lines.append(f"| {t.what} | ≤ {t.minutes:g} min | {minutes:.1f} min ({how}) | {verdict} |")
+        rows.append(_target_row(t, f"{minutes:.1f} min ({how})", verdict))
         for k in empty:
             notes.append(f"{notebooks[k].stem} recorded none of its {total[k]} claims in the latest run: "
                          "its paper's budget is not yet part of the measured time.")
+    lines.append(markdown_table(rows))
     for note in dict.fromkeys(notes):
         lines += ["", note]
     return "\n".join(lines) + "\n"
+
+
+def _target_row(t: Target, wall: str, verdict: str) -> dict[str, str]:
+    return {"target": t.what, "limit": f"≤ {t.minutes:g} min", "measured wall time": wall, "within the limit": verdict}
 
 
 # ---------------------------------------------------------------- per notebook, and on a cluster
@@ -253,9 +260,9 @@ def notebook_lines(timings: dict[str, Any], current: Mapping[str, str | None] | 
     """Markdown: each notebook's latest timed full run, the claims it measured, and its projection
     onto :data:`WORKERS` single-thread Dask workers from its recorded tasks (``current``: the
     committed claims files' digests, to name a time that predates them)."""
-    heads = " | ".join(f"{n} workers" if n else "unlimited" for n in WORKERS)
-    lines = [f"| notebook | full run | claims measured | projected on a Dask cluster: {heads} |",
-             "|---|---|---|" + "---|" * len(WORKERS)]
+    heads = [f"{n} workers" if n else "unlimited" for n in WORKERS]
+    heads[0] = f"projected on a Dask cluster: {heads[0]}"
+    rows = []
     records = timings.get("_records", {})
     for nb in sorted(k for k in timings if not k.startswith("_")):
         entry = records.get(nb)
@@ -266,12 +273,13 @@ def notebook_lines(timings: dict[str, Any], current: Mapping[str, str | None] | 
         else:
             what = "not recorded"
         segs = segments_of(entry)
-        if segs is None:
-            proj = " | ".join("–" for _ in WORKERS)
-        else:
-            proj = " | ".join(_minutes(v) for v in projection.projections([segs], WORKERS).values())
-        lines.append(f"| `{nb}` | {_minutes(timings[nb])} | {what} | {proj} |")
-    return lines
+        proj = ["–"] * len(WORKERS) if segs is None else \
+            [_minutes(v) for v in projection.projections([segs], WORKERS).values()]
+        rows.append({"notebook": f"`{nb}`", "full run": _minutes(timings[nb]), "claims measured": what,
+                     **dict(zip(heads, proj))})
+    if not rows:  # the header alone
+        return markdown_table([dict.fromkeys(["notebook", "full run", "claims measured", *heads], "")]).splitlines()[:2]
+    return markdown_table(rows).splitlines()
 
 
 def collection_projection(timings: dict[str, Any], stems: Sequence[str]) -> dict[str, float] | None:
