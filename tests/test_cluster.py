@@ -2,6 +2,7 @@
 picked up by the runner and by Run, seeds mapped on a cluster in order, and a quick notebook run
 on a two-worker LocalCluster giving byte-identical claims to the session's local quick build."""
 
+import json
 import os
 import subprocess
 import sys
@@ -98,7 +99,9 @@ def test_a_task_waiting_for_its_seeds_does_not_hold_the_only_worker_thread(tmp_p
         assert task.result(timeout=60) == [0, 2, 4]  # without secede: a timeout (one thread, taken)
 
 
-CLUSTER_NOTEBOOK, SEED_TASK = "04", "train_and_evaluate_seed"
+CLUSTER_NOTEBOOK, SEED_TASK = "00", "rcc_episode"
+"""the notebook run again on the cluster (the shortest quick run, README, and a pybullet one) and a
+function its seeds run"""
 """the notebook run on the cluster, and the name of the function its seeds run"""
 
 
@@ -107,7 +110,9 @@ CLUSTER_NOTEBOOK, SEED_TASK = "04", "train_and_evaluate_seed"
 def test_a_quick_notebook_on_a_two_worker_cluster_gives_the_claims_of_the_local_build(quick_build, tmp_path):
     """The notebook and its seeds run as tasks on two worker processes (one thread each, so the seeds
     are spread over both); its claims are byte-identical to the session's local build, where the seeds
-    ran one after another in the notebook's own process."""
+    ran one after another in the notebook's own process. This is also the test that the same
+    parameters and seeds give byte-identical claims: a second run, in other processes and another
+    order, of a notebook whose every per-seed value is compared bit for bit."""
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                                   silence_logs=50, local_directory=str(tmp_path / "dask")) as lc:
         run = reproduce_quick(tmp_path / "build", "--only", CLUSTER_NOTEBOOK, "--scheduler", lc.scheduler_address,
@@ -117,4 +122,6 @@ def test_a_quick_notebook_on_a_two_worker_cluster_gives_the_claims_of_the_local_
     assert "on the Dask cluster at" in run.output
     assert {"execute", SEED_TASK} <= ran, ran  # the notebook (_execute) and its seeds ran there
     assert not run.temp_left, run.temp_left
-    assert run.claims_of(CLUSTER_NOTEBOOK) == quick_build.claims_of(CLUSTER_NOTEBOOK)
+    first = quick_build.claims_of(CLUSTER_NOTEBOOK)
+    assert json.loads(first)["claims"], f"notebook {CLUSTER_NOTEBOOK} recorded nothing to compare"
+    assert run.claims_of(CLUSTER_NOTEBOOK) == first

@@ -1,8 +1,8 @@
 """Quick papermill runs of every notebook, from the session's one quick build of the collection
 (``quick_build`` in tests/conftest.py): no cell may raise, every claim is recorded, a quick run
-writes only into its build directory, and the same parameters and seeds give byte-identical claims."""
+writes only into its build directory. That the same parameters and seeds give byte-identical claims
+is tested by running one notebook again on a Dask cluster (tests/test_cluster.py)."""
 
-import json
 import math
 
 import nbformat
@@ -10,12 +10,8 @@ import pytest
 
 from peginhole.ledger import VERDICTS, load_claims
 from peginhole.runner import discover
-from support.quick_runs import reproduce_quick
 
 pytestmark = [pytest.mark.notebooks, pytest.mark.xdist_group("notebooks")]
-
-RERUN = "02"
-"""the notebook the byte-identity test runs a second time (the shortest quick run but one, README)"""
 
 
 def test_the_quick_build_tests_share_one_xdist_worker(request):
@@ -72,16 +68,6 @@ def test_recorded_claims_are_well_formed(quick_build):
     report = (quick_build.build / "results" / "REPORT.md").read_text()
     for paper in ("p1", "p2", "p3", "w"):
         assert f"## {paper}:" in report
-
-
-def test_same_parameters_and_seeds_give_identical_claims(quick_build, tmp_path):
-    """One notebook run again on its own: its claims (every per-seed value, bit for bit, and the
-    verdicts) and recorded parameters are byte-identical to the session build's."""
-    rerun = reproduce_quick(tmp_path / "rerun", "--only", RERUN)
-    assert rerun.returncode == 0, rerun.output
-    first = quick_build.claims_of(RERUN)
-    assert json.loads(first)["claims"], f"notebook {RERUN} recorded nothing to compare"
-    assert rerun.claims_of(RERUN) == first
 
 
 def test_notebook_03_records_every_claim_of_its_part_1(quick_build):
