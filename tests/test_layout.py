@@ -7,6 +7,7 @@
 - No experiments module imports another (each composes one notebook from the package).
 - No module imports another module's private (``_``-prefixed) name.
 - The module import graph has no cycle.
+- No module is longer than ``MAX_LINES`` (700), except the ones listed with the issue that splits them.
 
 Every import counts, also one inside a function.
 """
@@ -168,3 +169,27 @@ def test_a_cycle_is_found(tmp_path):
     pkg = write(tmp_path, {"control/__init__.py": "", "control/a.py": "from peginhole.control import b\n",
                            "control/b.py": "def f():\n    from peginhole.control.a import x\n"})
     assert cycles(scan(pkg)) == [["peginhole.control.a", "peginhole.control.b", "peginhole.control.a"]]
+
+
+MAX_LINES = 700
+"""a module one can read in one sitting; above it a module is two concepts"""
+OVER_MAX = {"experiments/fuzzy_q_insert.py": "#30", "experiments/gvf_fldvtsp.py": "#28"}
+"""the modules still above MAX_LINES, each with the issue that splits it"""
+
+
+def line_counts(root: Path) -> dict[str, int]:
+    return {str(p.relative_to(root)): len(p.read_text(encoding="utf-8").splitlines()) for p in sorted(root.rglob("*.py"))}
+
+
+def test_no_module_is_longer_than_one_sitting_except_those_being_split():
+    counts = line_counts(paths.PACKAGE_DIR)
+    over = {name: n for name, n in counts.items() if n > MAX_LINES}
+    assert set(over) <= set(OVER_MAX), f"over {MAX_LINES} lines: {sorted(set(over) - set(OVER_MAX))}"
+    shrunk = sorted(set(OVER_MAX) - set(over))
+    assert not shrunk, f"now within {MAX_LINES} lines (take them off OVER_MAX): {shrunk}"
+
+
+def test_the_line_rule_catches_a_long_module(tmp_path):
+    (tmp_path / "short.py").write_text("x = 1\n" * MAX_LINES)
+    (tmp_path / "long.py").write_text("x = 1\n" * (MAX_LINES + 1))
+    assert {k for k, n in line_counts(tmp_path).items() if n > MAX_LINES} == {"long.py"}
