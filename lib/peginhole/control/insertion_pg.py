@@ -22,7 +22,8 @@ import numpy as np
 
 from peginhole.config import ParameterError
 from peginhole.learn.interp_grid import InterpGrid
-from peginhole.learn.policy_gradient import accumulate_eligibility, perturbation_update
+from peginhole.learn.policy_gradient import (accumulate_eligibility, antithetic_partners, decayed_step,
+                                             gradient_estimate)
 from peginhole.sim import planar
 from peginhole.sim.planar_penalty import PenaltyArmSim
 from peginhole.sim.planar_task import BASE_PERIOD, CONTACT_MODELS, Settings, sample_starts, stage_cost
@@ -42,10 +43,59 @@ control and the learning rate means the same; they differ by ``dt_c / BASE_PERIO
 
 
 @dataclass(frozen=True)
+class Learner:
+    """The open settings of Algorithm 1: the perturbation, the step and how many perturbed
+    rollouts feed one update (:mod:`peginhole.learn.policy_gradient`). The paper gives none of
+    the numbers; it runs one perturbed rollout per trial with a constant step."""
+
+    sigma: tuple[float, float, float] = (0.2, 0.2, 0.002)
+    """std of the perturbation Z on (w_x [N], w_y [N], w_theta [Nm])"""
+    step: tuple[float, float, float] = (0.024, 0.024, 2.4e-6)
+    """eta per component, (N^2, N^2, Nm^2) per unit of cost: Delta w = -eta (E(w+Z) - E(w)) e_N"""
+    rollouts: int = 1
+    """K, perturbed rollouts per trial from the trial's start (the paper: 1), each against the
+    same unperturbed E(w)"""
+    antithetic: bool = False
+    """the perturbed rollouts come in pairs Z, -Z (K even)"""
+    half_life: float = 0.0
+    """[trials] the step decays as eta / (1 + t / half_life); 0: constant (the paper)"""
+
+    def __post_init__(self):
+        for name in ("sigma", "step"):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if v.shape != (3,) or not np.all(np.isfinite(v)) or np.any(v <= 0):
+                raise ParameterError(f"{name} must be three finite values > 0, got {getattr(self, name)!r}")
+        antithetic_partners(self.rollouts, self.antithetic)  # validates rollouts
+        decayed_step(1.0, 0, self.half_life)  # validates half_life
+
+    @classmethod
+    def coupled(cls, sigma=(0.2, 0.2, 0.002), alpha: float = 0.6, **kwargs) -> Learner:
+        """The step tied to the noise, ``eta = alpha diag(sigma^2)`` (the notebook's first
+        reading of the paper: a change of sigma changes the step with its square)."""
+        if not (math.isfinite(alpha) and alpha > 0):
+            raise ParameterError(f"alpha must be finite and > 0, got {alpha!r}")
+        sig = np.asarray(sigma, dtype=float)
+        return cls(sigma=tuple(sig), step=tuple(alpha * sig**2), **kwargs)
+
+    @classmethod
+    def normalised(cls, w_max, noise: float, step: float, **kwargs) -> Learner:
+        """Noise and step in units of the bound ``w_max`` of each component (the actuator
+        limit): ``sigma = noise w_max``, ``eta = step w_max^2``, so that in the normalised
+        parameter ``w / w_max`` every component gets the same noise and the same step."""
+        wm = np.asarray(w_max, dtype=float)
+        return cls(sigma=tuple(noise * wm), step=tuple(step * wm**2), **kwargs)
+
+    @property
+    def rollouts_per_trial(self) -> int:
+        """rollouts one trial costs: the unperturbed one and K perturbed"""
+        return 1 + self.rollouts
+
+
+@dataclass(frozen=True)
 class Condition:
     """One learning condition of the paper's comparisons (Tables II-IV), with optional
-    departures from the shared :class:`~peginhole.sim.planar_task.Settings` for sensitivity
-    studies (``None`` or the default: the shared setting)."""
+    departures from the shared :class:`~peginhole.sim.planar_task.Settings` and
+    :class:`Learner` for sensitivity studies (``None`` or the default: the shared one)."""
 
     stiffness: float = 1.0
     """multiplier of all three springs (Section V-A)"""
@@ -53,10 +103,8 @@ class Condition:
     """encoder noise sigma_n [rad] (Section V-B)"""
     control_period: float = 0.01
     """control sampling time [s]: 0.01 or 0.1 (Section V-C)"""
-    alpha: float | None = None
-    """learning-rate scale alpha of this condition (None: the shared one)"""
-    sigma_scale: float = 1.0
-    """multiplier of the shared perturbation std sigma_z"""
+    learner: Learner | None = None
+    """the learner of this condition (None: the one passed to :func:`train`)"""
     start_dx: float | None = None
     """[m] half-width of the start deviation in x (None: the shared one)"""
     cost: str = "time"
@@ -71,10 +119,6 @@ class Condition:
                 f"control_period = {self.control_period!r} s must be a positive multiple of {BASE_PERIOD} s")
         if self.cost not in COST_MODES:
             raise ParameterError(f"cost = {self.cost!r}: choose one of {COST_MODES}")
-        if self.alpha is not None and not (math.isfinite(self.alpha) and self.alpha > 0):
-            raise ParameterError(f"alpha must be finite and > 0, got {self.alpha!r}")
-        if not (math.isfinite(self.sigma_scale) and self.sigma_scale > 0):
-            raise ParameterError(f"sigma_scale must be finite and > 0, got {self.sigma_scale!r}")
         if self.start_dx is not None and not (math.isfinite(self.start_dx) and self.start_dx >= 0):
             raise ParameterError(f"start_dx must be finite and >= 0, got {self.start_dx!r}")
 
@@ -99,12 +143,15 @@ class Rollout:
     """(n, T, 3) true joint angles every 0.01 s, if recorded (for animations)"""
     visits: np.ndarray | None = None
     """(n, n_nodes) summed interpolation weight of each node"""
+    steps: np.ndarray | None = None
+    """(n, n_nodes) control steps at which each node was one of the 8 interpolating neighbours"""
 
 
 def rollout(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
             starts: np.ndarray, every: np.ndarray, sigma_z: np.ndarray, settings: Settings,
             rng: np.random.Generator, *, record: bool = False,
-            track_visits: bool = False, cost_weight: np.ndarray | None = None) -> Rollout:
+            track_visits: bool = False, cost_weight: np.ndarray | None = None,
+            mirror: np.ndarray | None = None) -> Rollout:
     """Run every arm of ``sim`` for ``settings.duration`` under the tile policy.
 
     Args:
@@ -114,9 +161,12 @@ def rollout(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
         sigma_z: ``(n, 3)`` perturbation std per arm (zeros: unperturbed).
         rng: draws the perturbations Z (the sim owns the encoder-noise generator).
         record: keep the true and sensed trajectories (for figures and animations).
-        track_visits: sum the interpolation weight each grid node receives.
+        track_visits: sum the interpolation weight each grid node receives, and count the
+            control steps it takes part in.
         cost_weight: ``(n,)`` weight of each stage cost in E (default ``dt_c``, the time
             integral; :data:`BASE_PERIOD` gives the paper's plain sum, see :data:`COST_MODES`).
+        mirror: ``(n,)`` for an antithetic arm the arm whose perturbation it runs negated
+            (-1: its own draw).
     """
     n = sim.n
     sim.reset(starts)
@@ -124,13 +174,16 @@ def rollout(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
     n_base = int(round(settings.duration / BASE_PERIOD))
     perturbed = np.any(sigma_z > 0, axis=1)
     sig = np.where(sigma_z > 0, sigma_z, 1.0)
+    flip = None if mirror is None else np.nonzero(np.asarray(mirror) >= 0)[0]
     e = np.zeros((n, grid.n_nodes, 3)) if perturbed.any() else None
     visits = np.zeros((n, grid.n_nodes)) if (record or track_visits) else None
+    steps = np.zeros((n, grid.n_nodes)) if (record or track_visits) else None
     cost = np.zeros(n)
     dt_c = every * BASE_PERIOD if cost_weight is None else np.asarray(cost_weight, dtype=float)
     poses, sensed, force, thetas = ([] for _ in range(4)) if record else (None,) * 4
     tau = np.zeros((n, 3))
     reached = np.zeros(n, dtype=bool)
+    rows = np.arange(n)[:, None]
     for k in range(n_base):
         theta_m, phi_m = sim.measure()
         if record:
@@ -144,6 +197,8 @@ def rollout(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
         if record:
             sensed.append(pose_m)
         z = rng.standard_normal((n, 3)) * sigma_z
+        if flip is not None and flip.size:
+            z[flip] = -z[np.asarray(mirror)[flip]]  # antithetic arms run -Z of their partner
         if due.any():
             idx, wts = grid.locate(pose_m)
             w = np.einsum("mc,mck->mk", wts, W[which[:, None], idx])
@@ -155,11 +210,12 @@ def rollout(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
             if e is not None:
                 accumulate_eligibility(e, z, sig, idx, wts, mask=due & perturbed)
             if visits is not None:
-                np.add.at(visits, (np.arange(n)[:, None], idx), wts * due[:, None])
+                np.add.at(visits, (rows, idx), wts * due[:, None])
+                np.add.at(steps, (rows, idx), np.broadcast_to(due[:, None], idx.shape).astype(float))
             sim.set_torque(tau)
         sim.step(sub)
         reached |= sim.success()
-    out = Rollout(cost=cost, success=reached, eligibility=e, visits=visits)
+    out = Rollout(cost=cost, success=reached, eligibility=e, visits=visits, steps=steps)
     if record:
         out.poses, out.sensed, out.force = np.stack(poses, 1), np.stack(sensed, 1), np.stack(force, 1)
         out.thetas = np.stack(thetas, 1)
@@ -178,66 +234,122 @@ class TrainResult:
     """(C, n_nodes, 3) learned policy grids"""
     visits: np.ndarray
     """(C, n_nodes) summed interpolation weight per node over training (nominal arms)"""
+    steps: np.ndarray
+    """(C, n_nodes) control steps per node over training (nominal arms; a node counts at
+    every step at which it is one of the 8 interpolating neighbours)"""
+    snapshots: np.ndarray | None = None
+    """(S, C, n_nodes, 3) the grids after the trials ``snapshot_trials`` (if asked for)"""
+    snapshot_trials: np.ndarray | None = None
+    """(S,) trials after which the snapshots were taken (0: before the first)"""
 
 
-def _arm_settings(conditions: Sequence[Condition], settings: Settings):
-    """Per-condition learning rate ``(C, 1, 3)``, perturbation std ``(C, 3)``, start
-    deviation ``(C, 3)`` and stage-cost weight ``(C,)``."""
-    sig = np.asarray(settings.sigma_z, dtype=float)
-    sigma = np.stack([sig * c.sigma_scale for c in conditions])
-    alpha = np.array([settings.alpha if c.alpha is None else c.alpha for c in conditions])
-    eta = (alpha[:, None] * sigma**2)[:, None, :]
+@dataclass
+class Plan:
+    """Where each condition's rollouts sit in one batched simulator: condition ``c`` has its
+    unperturbed arm at ``nominal[c]`` and its ``K_c`` perturbed arms at ``perturbed[c]``."""
+
+    learners: list[Learner]
+    nominal: np.ndarray
+    """(C,) arm of each condition's unperturbed rollout"""
+    perturbed: list[np.ndarray]
+    """per condition the arms of its perturbed rollouts"""
+    which: np.ndarray
+    """(n,) condition of each arm"""
+    every: np.ndarray
+    """(n,) control period of each arm in base periods"""
+    sigma_z: np.ndarray
+    """(n, 3) perturbation std of each arm (zeros for the unperturbed ones)"""
+    mirror: np.ndarray
+    """(n,) antithetic partner of each arm (-1: none)"""
+    start_deviation: np.ndarray
+    """(C, 3) half-widths of each condition's start deviation"""
+    cost_weight: np.ndarray
+    """(n,) stage-cost weight of each arm"""
+
+
+def plan(conditions: Sequence[Condition], settings: Settings, learner: Learner) -> Plan:
+    """The arm layout of :func:`train` for ``conditions`` (each with its own learner or
+    ``learner``)."""
+    learners = [c.learner or learner for c in conditions]
+    sizes = np.array([lr.rollouts_per_trial for lr in learners])
+    nominal = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    perturbed = [nominal[c] + 1 + np.arange(lr.rollouts) for c, lr in enumerate(learners)]
+    which = np.repeat(np.arange(len(conditions)), sizes)
+    every = np.repeat([int(round(c.control_period / BASE_PERIOD)) for c in conditions], sizes)
+    sigma_z = np.zeros((int(sizes.sum()), 3))
+    mirror = np.full(int(sizes.sum()), -1)
+    for c, lr in enumerate(learners):
+        sigma_z[perturbed[c]] = lr.sigma
+        partner = antithetic_partners(lr.rollouts, lr.antithetic)
+        mirror[perturbed[c]] = np.where(partner >= 0, perturbed[c][np.maximum(partner, 0)], -1)
     dev = np.tile(np.asarray(settings.start_deviation, dtype=float), (len(conditions), 1))
     for i, c in enumerate(conditions):
         if c.start_dx is not None:
             dev[i, 0] = c.start_dx
-    weight = np.array([c.control_period if c.cost == "time" else BASE_PERIOD for c in conditions])
-    return eta, sigma, dev, weight
+    weight = np.repeat([c.control_period if c.cost == "time" else BASE_PERIOD for c in conditions], sizes)
+    return Plan(learners, nominal, perturbed, which, every, sigma_z, mirror, dev, weight)
 
 
 def train(conditions: Sequence[Condition], settings: Settings, n_trials: int,
-          rng: np.random.Generator, grid: InterpGrid | None = None) -> TrainResult:
-    """Algorithm 1 for every condition at once, from ``w = 0``, on the contact model
-    ``settings.contact``.
+          rng: np.random.Generator, learner: Learner | None = None, *, grid: InterpGrid | None = None,
+          W0: np.ndarray | None = None, snapshot_every: int = 0) -> TrainResult:
+    """Algorithm 1 for every condition at once, on the contact model ``settings.contact``,
+    from ``w = W0`` (default 0).
 
-    Each trial draws one start per condition (shared by its nominal and perturbed arm),
-    rolls both out and applies ``Delta w = -eta (E(w+Z) - E(w)) e_N`` (paper eq. of
-    Section IV-B), then clips ``w`` to ``settings.w_max``.
+    Each trial draws one start per condition (shared by its unperturbed and perturbed
+    rollouts), rolls them out and applies ``Delta w = -eta_t (1/K) sum_k (E(w+Z_k) - E(w)) e_k``
+    (paper eq. of Section IV-B for K = 1 and a constant step), then clips ``w`` to
+    ``settings.w_max``. ``learner`` (default :class:`Learner`) is every condition's that names
+    none; ``snapshot_every > 0`` keeps the grids every that many trials.
     """
     if isinstance(n_trials, bool) or not isinstance(n_trials, (int, np.integer)) or n_trials < 1:
         raise ParameterError(f"n_trials must be an integer >= 1, got {n_trials!r}")
     grid = grid or paper_grid()
     C = len(conditions)
-    eta, sigma, dev, weight = _arm_settings(conditions, settings)
-    noise = np.array([[c.noise_sigma if c.nominal_noise else 0.0, c.noise_sigma] for c in conditions]).ravel()
-    sim = _make_sim(conditions, settings, rng, reps=2, hole_width=settings.hole_width, noise=noise)
-    which = np.repeat(np.arange(C), 2)
-    every = np.repeat([int(round(c.control_period / BASE_PERIOD)) for c in conditions], 2)
-    sigma_z = np.stack([np.zeros((C, 3)), sigma], axis=1).reshape(2 * C, 3)
-    W = np.zeros((C, grid.n_nodes, 3))
+    p = plan(conditions, settings, learner or Learner())
+    noise = np.array([c.noise_sigma for c in conditions])[p.which]
+    exact = np.array([not c.nominal_noise for c in conditions])
+    noise[p.nominal[exact]] = 0.0
+    sim = make_arm(settings.contact, len(p.which), stiffness_scale=np.array([c.stiffness for c in conditions])[p.which],
+                   noise_sigma=noise, peg_width=settings.peg_width, hole_width=settings.hole_width, rng=rng,
+                   contact_stiffness=settings.contact_stiffness)
+    if W0 is None:
+        W = np.zeros((C, grid.n_nodes, 3))
+    else:
+        W = np.broadcast_to(np.asarray(W0, dtype=float), (C, grid.n_nodes, 3)).copy()
     curves, succ = np.zeros((C, n_trials)), np.zeros((C, n_trials), dtype=bool)
-    visits = np.zeros((C, grid.n_nodes))
+    visits, steps = np.zeros((C, grid.n_nodes)), np.zeros((C, grid.n_nodes))
+    snaps, snap_t = ([W.copy()], [0]) if snapshot_every else (None, None)
     for t in range(n_trials):
-        W, r = train_trial(sim, grid, W, which, every, sigma_z, eta, dev, weight, settings, rng)
-        curves[:, t], succ[:, t] = r.cost[0::2], r.success[0::2]
-        visits += r.visits[0::2]
-    return TrainResult(curves=curves, success=succ, W=W, visits=visits)
+        W, r = train_trial(sim, grid, W, p, t, settings, rng)
+        curves[:, t], succ[:, t] = r.cost[p.nominal], r.success[p.nominal]
+        visits += r.visits[p.nominal]
+        steps += r.steps[p.nominal]
+        if snapshot_every and ((t + 1) % snapshot_every == 0 or t + 1 == n_trials):
+            snaps.append(W.copy())
+            snap_t.append(t + 1)
+    return TrainResult(curves=curves, success=succ, W=W, visits=visits, steps=steps,
+                       snapshots=None if snaps is None else np.stack(snaps),
+                       snapshot_trials=None if snap_t is None else np.array(snap_t))
 
 
-def train_trial(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray, every: np.ndarray,
-                sigma_z: np.ndarray, eta: np.ndarray, start_deviation: np.ndarray,
-                cost_weight: np.ndarray, settings: Settings, rng: np.random.Generator):
-    """One trial of Algorithm 1 for ``C`` conditions (arms ``2c``: nominal, ``2c + 1``:
-    perturbed): lines 2-8. Returns the updated ``W`` and the rollout."""
+def train_trial(sim, grid: InterpGrid, W: np.ndarray, p: Plan, trial: int, settings: Settings,
+                rng: np.random.Generator):
+    """One trial of Algorithm 1 for ``C`` conditions laid out by ``p`` (:func:`plan`): lines
+    2-8. Returns the updated ``W`` and the rollout."""
     C = W.shape[0]
-    # line 2: a start randomly deviated from the estimated start, shared by both rollouts
+    # line 2: a start randomly deviated from the estimated start, shared by all its rollouts
     u = rng.uniform(-1.0, 1.0, size=(C, 3))
-    starts = np.repeat(np.asarray(settings.start) + u * start_deviation, 2, axis=0)
-    # lines 3-7: E(w) (no perturbation) and E(w + Z), in one batched rollout
-    r = rollout(sim, grid, W, which, starts, every, sigma_z, settings, rng, track_visits=True,
-                cost_weight=np.repeat(cost_weight, 2))
-    # line 8: Delta w = -eta (E(w + Z) - E(w)) e_N
-    W = perturbation_update(W, r.eligibility[1::2], r.cost[1::2], r.cost[0::2], eta)
+    starts = (np.asarray(settings.start) + u * p.start_deviation)[p.which]
+    # lines 3-7: E(w) (no perturbation) and E(w + Z_k), in one batched rollout
+    r = rollout(sim, grid, W, p.which, starts, p.every, p.sigma_z, settings, rng, track_visits=True,
+                cost_weight=p.cost_weight, mirror=p.mirror)
+    # line 8: Delta w = -eta_t (1/K) sum_k (E(w + Z_k) - E(w)) e_k
+    W = W.copy()
+    for c, lr in enumerate(p.learners):
+        k = p.perturbed[c]
+        g = gradient_estimate(r.eligibility[k][None], r.cost[k][None], r.cost[p.nominal[[c]]])[0]
+        W[c] -= decayed_step(lr.step, trial, lr.half_life) * g
     return np.clip(W, -np.asarray(settings.w_max), np.asarray(settings.w_max)), r
 
 
@@ -275,10 +387,10 @@ def make_arm(contact: str, n_arms: int, *, contact_stiffness: float | None = Non
     raise ParameterError(f"contact = {contact!r}: choose one of {CONTACT_MODELS}")
 
 
-def _make_sim(conditions, settings, rng, *, reps, hole_width, peg_width=None, noise=None):
+def _make_sim(conditions, settings, rng, *, reps, hole_width, peg_width=None):
     return make_arm(
         settings.contact, len(conditions) * reps,
         stiffness_scale=np.repeat([c.stiffness for c in conditions], reps),
-        noise_sigma=np.repeat([c.noise_sigma for c in conditions], reps) if noise is None else noise,
+        noise_sigma=np.repeat([c.noise_sigma for c in conditions], reps),
         peg_width=peg_width or settings.peg_width, hole_width=hole_width, rng=rng,
         contact_stiffness=settings.contact_stiffness)

@@ -4,8 +4,8 @@ distribution, and the settings the paper leaves open.
 
 The Gymnasium env (:class:`peginhole.envs.planar.PlanarCompliantEnv`) and the batched learner
 (:mod:`peginhole.control.insertion_pg`) both take the task from here. :class:`Settings` also
-carries the learner's open settings (perturbation size, learning rate, bound on ``w``, where
-``w`` acts) so that one object states every choice of notebook 04.
+carries the bound on the policy's output ``w`` and where ``w`` acts; the learner's own settings
+(perturbation, step, rollouts per trial) are :class:`peginhole.control.insertion_pg.Learner`.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ CONTACT_MODELS = ("penalty", "impulse")
 
 @dataclass(frozen=True)
 class Settings:
-    """Learner and task settings the paper leaves open (all stated in notebook 04)."""
+    """Task settings the paper leaves open (all stated in notebook 04)."""
 
     duration: float = 2.0
     """trial length [s] (paper: 2 s)"""
@@ -34,10 +34,6 @@ class Settings:
     """estimated start (x [m], y [m], theta [rad]) of the peg bottom relative to the hole mouth"""
     start_deviation: tuple[float, float, float] = (0.04, 0.01, math.radians(5))
     """half-widths of the uniform random deviation from the estimated start"""
-    sigma_z: tuple[float, float, float] = (0.2, 0.2, 0.002)
-    """std of the perturbation Z on (w_x [N], w_y [N], w_theta [Nm])"""
-    alpha: float = 0.6
-    """learning-rate scale: eta = alpha * diag(sigma_z^2) [1/cost]"""
     w_max: tuple[float, float, float] = (5.0, 5.0, 0.1)
     """bound on |w_x| [N], |w_y| [N], |w_theta| [Nm]: w is clipped after each update (actuator limit)"""
     c1: float = 100.0
@@ -64,10 +60,6 @@ class Settings:
     def __post_init__(self):
         if self.contact not in CONTACT_MODELS:
             raise ParameterError(f"contact = {self.contact!r}: choose one of {CONTACT_MODELS}")
-
-    @property
-    def eta(self) -> np.ndarray:
-        return self.alpha * np.asarray(self.sigma_z) ** 2
 
     @property
     def target(self) -> np.ndarray:
