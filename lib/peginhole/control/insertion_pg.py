@@ -78,12 +78,12 @@ class Learner:
         return cls(sigma=tuple(sig), step=tuple(alpha * sig**2), **kwargs)
 
     @classmethod
-    def normalised(cls, w_max, noise: float, step: float, **kwargs) -> Learner:
-        """Noise and step in units of the bound ``w_max`` of each component (the actuator
-        limit): ``sigma = noise w_max``, ``eta = step w_max^2``, so that in the normalised
-        parameter ``w / w_max`` every component gets the same noise and the same step."""
-        wm = np.asarray(w_max, dtype=float)
-        return cls(sigma=tuple(noise * wm), step=tuple(step * wm**2), **kwargs)
+    def scaled(cls, scale, noise: float, step: float, **kwargs) -> Learner:
+        """Noise and step isotropic in the scaled parameter ``w / scale``: ``sigma = noise
+        scale``, ``eta = step scale^2`` (e.g. ``scale = (1, 1, L)``: a torque counted as the
+        force ``w_theta / L`` across a lever ``L``)."""
+        sc = np.asarray(scale, dtype=float)
+        return cls(sigma=tuple(noise * sc), step=tuple(step * sc**2), **kwargs)
 
     @property
     def rollouts_per_trial(self) -> int:
@@ -151,7 +151,7 @@ def rollout(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
             starts: np.ndarray, every: np.ndarray, sigma_z: np.ndarray, settings: Settings,
             rng: np.random.Generator, *, record: bool = False,
             track_visits: bool = False, cost_weight: np.ndarray | None = None,
-            mirror: np.ndarray | None = None) -> Rollout:
+            noise_row: np.ndarray | None = None, noise_sign: np.ndarray | None = None) -> Rollout:
     """Run every arm of ``sim`` for ``settings.duration`` under the tile policy.
 
     Args:
@@ -165,8 +165,10 @@ def rollout(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
             control steps it takes part in.
         cost_weight: ``(n,)`` weight of each stage cost in E (default ``dt_c``, the time
             integral; :data:`BASE_PERIOD` gives the paper's plain sum, see :data:`COST_MODES`).
-        mirror: ``(n,)`` for an antithetic arm the arm whose perturbation it runs negated
-            (-1: its own draw).
+        noise_row, noise_sign: ``(n,)`` arm ``a`` runs ``Z_a = noise_sign[a] sigma_z[a]
+            N_{noise_row[a]}`` from one standard-normal draw ``N`` per step (default: a row per
+            arm, sign +1). Arms sharing a row share their perturbation (common random numbers
+            across conditions); an antithetic pair shares a row with opposite signs.
     """
     n = sim.n
     sim.reset(starts)
@@ -174,7 +176,9 @@ def rollout(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
     n_base = int(round(settings.duration / BASE_PERIOD))
     perturbed = np.any(sigma_z > 0, axis=1)
     sig = np.where(sigma_z > 0, sigma_z, 1.0)
-    flip = None if mirror is None else np.nonzero(np.asarray(mirror) >= 0)[0]
+    row = np.arange(n) if noise_row is None else np.asarray(noise_row)
+    sign = np.ones(n) if noise_sign is None else np.asarray(noise_sign, dtype=float)
+    n_rows = int(row.max()) + 1
     e = np.zeros((n, grid.n_nodes, 3)) if perturbed.any() else None
     visits = np.zeros((n, grid.n_nodes)) if (record or track_visits) else None
     steps = np.zeros((n, grid.n_nodes)) if (record or track_visits) else None
@@ -196,9 +200,7 @@ def rollout(sim, grid: InterpGrid, W: np.ndarray, which: np.ndarray,
         pose_m = planar.peg_pose(theta_m)
         if record:
             sensed.append(pose_m)
-        z = rng.standard_normal((n, 3)) * sigma_z
-        if flip is not None and flip.size:
-            z[flip] = -z[np.asarray(mirror)[flip]]  # antithetic arms run -Z of their partner
+        z = rng.standard_normal((n_rows, 3))[row] * (sign[:, None] * sigma_z)
         if due.any():
             idx, wts = grid.locate(pose_m)
             w = np.einsum("mc,mck->mk", wts, W[which[:, None], idx])
@@ -259,8 +261,12 @@ class Plan:
     """(n,) control period of each arm in base periods"""
     sigma_z: np.ndarray
     """(n, 3) perturbation std of each arm (zeros for the unperturbed ones)"""
-    mirror: np.ndarray
-    """(n,) antithetic partner of each arm (-1: none)"""
+    noise_row: np.ndarray
+    """(n,) the row of the per-step standard-normal draw each arm's Z comes from: perturbed
+    rollout k of every condition uses the same row (common random numbers across conditions),
+    and the two rollouts of an antithetic pair share one"""
+    noise_sign: np.ndarray
+    """(n,) +1, or -1 for the second rollout of an antithetic pair"""
     start_deviation: np.ndarray
     """(C, 3) half-widths of each condition's start deviation"""
     cost_weight: np.ndarray
@@ -277,17 +283,20 @@ def plan(conditions: Sequence[Condition], settings: Settings, learner: Learner) 
     which = np.repeat(np.arange(len(conditions)), sizes)
     every = np.repeat([int(round(c.control_period / BASE_PERIOD)) for c in conditions], sizes)
     sigma_z = np.zeros((int(sizes.sum()), 3))
-    mirror = np.full(int(sizes.sum()), -1)
+    noise_row = np.zeros(int(sizes.sum()), dtype=int)
+    noise_sign = np.ones(int(sizes.sum()))
     for c, lr in enumerate(learners):
         sigma_z[perturbed[c]] = lr.sigma
         partner = antithetic_partners(lr.rollouts, lr.antithetic)
-        mirror[perturbed[c]] = np.where(partner >= 0, perturbed[c][np.maximum(partner, 0)], -1)
+        own = np.cumsum(partner < 0) - 1  # a fresh row for each rollout that is not a mirror
+        noise_row[perturbed[c]] = np.where(partner >= 0, own[np.maximum(partner, 0)], own)
+        noise_sign[perturbed[c]] = np.where(partner >= 0, -1.0, 1.0)
     dev = np.tile(np.asarray(settings.start_deviation, dtype=float), (len(conditions), 1))
     for i, c in enumerate(conditions):
         if c.start_dx is not None:
             dev[i, 0] = c.start_dx
     weight = np.repeat([c.control_period if c.cost == "time" else BASE_PERIOD for c in conditions], sizes)
-    return Plan(learners, nominal, perturbed, which, every, sigma_z, mirror, dev, weight)
+    return Plan(learners, nominal, perturbed, which, every, sigma_z, noise_row, noise_sign, dev, weight)
 
 
 def train(conditions: Sequence[Condition], settings: Settings, n_trials: int,
@@ -296,8 +305,9 @@ def train(conditions: Sequence[Condition], settings: Settings, n_trials: int,
     """Algorithm 1 for every condition at once, on the contact model ``settings.contact``,
     from ``w = W0`` (default 0).
 
-    Each trial draws one start per condition (shared by its unperturbed and perturbed
-    rollouts), rolls them out and applies ``Delta w = -eta_t (1/K) sum_k (E(w+Z_k) - E(w)) e_k``
+    Each trial draws one start (shared by every rollout of every condition: the conditions'
+    learning runs are paired) and one perturbation sequence per perturbed-rollout index (shared
+    across conditions), rolls them out and applies ``Delta w = -eta_t (1/K) sum_k (E(w+Z_k) - E(w)) e_k``
     (paper eq. of Section IV-B for K = 1 and a constant step), then clips ``w`` to
     ``settings.w_max``. ``learner`` (default :class:`Learner`) is every condition's that names
     none; ``snapshot_every > 0`` keeps the grids every that many trials.
@@ -337,13 +347,13 @@ def train_trial(sim, grid: InterpGrid, W: np.ndarray, p: Plan, trial: int, setti
                 rng: np.random.Generator):
     """One trial of Algorithm 1 for ``C`` conditions laid out by ``p`` (:func:`plan`): lines
     2-8. Returns the updated ``W`` and the rollout."""
-    C = W.shape[0]
-    # line 2: a start randomly deviated from the estimated start, shared by all its rollouts
-    u = rng.uniform(-1.0, 1.0, size=(C, 3))
+    # line 2: a start randomly deviated from the estimated start, shared by all rollouts of
+    # the trial and by every condition (paired comparisons between conditions)
+    u = rng.uniform(-1.0, 1.0, size=(1, 3))
     starts = (np.asarray(settings.start) + u * p.start_deviation)[p.which]
     # lines 3-7: E(w) (no perturbation) and E(w + Z_k), in one batched rollout
     r = rollout(sim, grid, W, p.which, starts, p.every, p.sigma_z, settings, rng, track_visits=True,
-                cost_weight=p.cost_weight, mirror=p.mirror)
+                cost_weight=p.cost_weight, noise_row=p.noise_row, noise_sign=p.noise_sign)
     # line 8: Delta w = -eta_t (1/K) sum_k (E(w + Z_k) - E(w)) e_k
     W = W.copy()
     for c, lr in enumerate(p.learners):
