@@ -143,6 +143,28 @@ claims:
       The figure itself is missing from the text; its caption and the IV-C text imply a
       converging curve. Per seed: 1 if the mean cost of the last 50 trials is below that of
       the first 50 and the curve is flat at the end (the notebook states its exact test).
+  - id: p3.fig5.learning_curve_falls
+    notebook: "04"
+    source: "Fig. 5"
+    claim: "The learning curve (cost E(w) per trial) falls within 300 trials at the original stiffness"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      The "decreases" half of p3.fig5.learning_curve_converges, read apart from "settles": per
+      seed 1 if the mean cost of the last sixth of the trials is below half that of the first
+      sixth (the notebook states the test).
+  - id: p3.fig5.learning_curve_settles
+    notebook: "04"
+    source: "Fig. 5"
+    claim: "The learning curve (cost E(w) per trial) settles within 300 trials at the original stiffness"
+    paper_value: null
+    unit: ""
+    compare: {kind: holds}
+    note: >-
+      The "settles" half of p3.fig5.learning_curve_converges, read apart from "falls": per seed
+      1 if the last two sixths of the trials differ in mean cost by less than 10% of the first
+      sixth's (a flat tail, wherever it lies; a curve can settle high).
   - id: p3.fig6.wx_pushes_to_goal
     notebook: "04"
     source: "Fig. 6"

@@ -50,7 +50,7 @@ PLANAR_CTOR = [("stiffness_scale", NAN), ("stiffness_scale", "1"), ("noise_sigma
 @pytest.mark.parametrize(("name", "value"), PLANAR_CTOR)
 def test_planar_env_constructor_rejects(name, value):
     with pytest.raises(ParameterError) as exc:
-        gym.make("peginhole/PlanarCompliant-v0", **{name: value})
+        gym.make("peginhole/PlanarCompliant-v1", **{name: value})
     _one_line(exc, name)
 
 
@@ -74,7 +74,7 @@ def test_insert_env_step_rejects(insert_env, action):
 
 @pytest.mark.parametrize("action", [np.zeros(6), [NAN, 0, 0], "abc"], ids=["6", "nan", "str"])
 def test_planar_env_step_rejects(action):
-    env = gym.make("peginhole/PlanarCompliant-v0")
+    env = gym.make("peginhole/PlanarCompliant-v1")
     env.reset(seed=0)
     with pytest.raises(ParameterError) as exc:
         env.step(action)

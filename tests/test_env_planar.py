@@ -1,20 +1,72 @@
-"""The Gymnasium env peginhole/PlanarCompliant-v0."""
+"""The Gymnasium env peginhole/PlanarCompliant-v1."""
 
 from __future__ import annotations
+
+import subprocess
+import sys
+import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import peginhole  # noqa: F401  (registers the envs)
 from peginhole.config import ParameterError
 from peginhole.envs.planar import PlanarCompliantEnv
 
 
-def test_passes_the_gymnasium_env_checker():
-    env = gym.make("peginhole/PlanarCompliant-v0", noise_sigma=0.01, duration=0.2)
-    check_env(env.unwrapped, skip_render_check=True)
+def test_passes_the_gymnasium_and_sb3_env_checkers_without_a_warning():
+    env = gym.make("peginhole/PlanarCompliant-v1", noise_sigma=0.01, duration=0.2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a warning (e.g. an unnormalised action space) fails the test
+        check_env(env.unwrapped, skip_render_check=True)
+        sb3_check_env(env.unwrapped, warn=True)
+
+
+def test_v0_is_gone_and_make_names_v1():
+    with pytest.raises(gym.error.DeprecatedEnv, match="PlanarCompliant-v1"):
+        gym.make("peginhole/PlanarCompliant-v0")
+
+
+def test_a_normalised_action_is_the_wrench_scaled_by_w_max():
+    """a = +-1 commands the bound w_max = (5 N, 5 N, 0.1 Nm): the held joint torques are
+    J(theta_sensed)^T (a * w_max), and an action beyond 1 is clipped to it."""
+    env = PlanarCompliantEnv()
+    env.reset(seed=0)
+    theta, _ = env.unwrapped.sim.measure()  # noise-free: the sensed angles are the true ones
+    from peginhole.sim import planar
+    jac = planar.jacobian(theta[0], peg_length=env.settings.force_offset)
+    a = np.array([0.5, -1.0, 0.25])
+    env.step(a)
+    np.testing.assert_allclose(env.sim.tau[0], jac.T @ (a * np.array([5.0, 5.0, 0.1])), rtol=1e-12)
+    env.reset(seed=0)
+    env.step(np.array([3.0, -1.0, 0.25]))  # 3 -> 1
+    np.testing.assert_allclose(env.sim.tau[0], jac.T @ (np.array([1.0, -1.0, 0.25]) * [5.0, 5.0, 0.1]), rtol=1e-12)
+
+
+def test_observation_is_the_wrapped_encoder_reading():
+    env = PlanarCompliantEnv(noise_sigma=0.02)
+    obs, _ = env.reset(seed=3)
+    theta, phi = env.unwrapped._obs
+    raw = np.concatenate([theta[0], phi[0]])
+    assert env.observation_space.contains(obs)
+    assert np.all(np.abs(obs) <= np.pi)
+    np.testing.assert_allclose(np.cos(obs), np.cos(raw), atol=1e-6)  # the same angles mod 2 pi
+    np.testing.assert_allclose(np.sin(obs), np.sin(raw), atol=1e-6)
+    for _ in range(50):
+        obs, *_ = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs)
+
+
+def test_rendering_does_not_load_the_plotting_stack():
+    code = ("import sys, gymnasium as gym, peginhole; "
+            "env = gym.make('peginhole/PlanarCompliant-v1', render_mode='rgb_array'); env.reset(seed=0); "
+            "frame = env.render(); assert frame.shape == (240, 320, 3), frame.shape; "
+            "print('matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False", out.stdout + out.stderr
 
 
 def rollout(seed: int, steps: int = 40):
@@ -43,7 +95,8 @@ def test_pushing_down_from_above_the_centre_terminates_with_success():
     env.reset(seed=0, options={"start": (0.0, 0.06, 0.0)})
     for _ in range(200):
         pose = env.unwrapped._info()["peg_pose"]
-        _, reward, term, trunc, info = env.step(np.array([-50 * pose[0], -3.0, -0.5 * pose[2]]))
+        w = np.array([-50 * pose[0], -3.0, -0.5 * pose[2]])  # [N, N, Nm] the hand policy
+        _, reward, term, trunc, info = env.step(w / env.w_max)
         assert reward <= 0
         if term or trunc:
             break

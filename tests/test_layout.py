@@ -26,7 +26,7 @@ ALLOWED = {
     "sim": set(),
     "learn": set(),
     "control": {"sim", "learn", "envs"},
-    "envs": {"sim", "control", "plotting"},
+    "envs": {"sim", "control"},  # rendering is sim.planar_render (PIL): an env never loads the plotting stack
     "plotting": {"sim", "learn", "control", "ledger"},  # ledger: the papers' numbers beside ours
     "experiments": {"sim", "learn", "control", "envs", "plotting", "run", "ledger", "__init__"},  # __init__ registers the envs
     "ledger": set(),

@@ -61,3 +61,58 @@ def test_learning_lowers_the_cost_at_original_stiffness():
     r = L.train([L.Condition(1.0)] * 4, settings, 40, np.random.default_rng(0))
     first, last = r.curves[:, :10].mean(), r.curves[:, -10:].mean()
     assert last < 0.85 * first, (first, last)
+
+
+def test_hand_policy_is_represented_exactly_by_the_grid():
+    """w = (-50 x, -3, -0.5 theta) is linear in the pose, so the grid's interpolation returns it
+    at any point inside the box; clipped to w_max it still does where |0.5 theta| <= 0.1 Nm."""
+    grid = L.paper_grid()
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(grid.lows, grid.highs, size=(200, 3))
+    want = np.stack([-50.0 * pts[:, 0], np.full(200, -3.0), -0.5 * pts[:, 2]], axis=1)
+    np.testing.assert_allclose(grid.interpolate(L.hand_policy(grid), pts), want, atol=1e-12)
+    clipped = L.hand_policy(grid, w_max=(5.0, 5.0, 0.1))
+    assert np.abs(clipped[:, 2]).max() == pytest.approx(0.1)
+    inner = np.abs(pts[:, 2]) < np.radians(6.0)  # all eight neighbours within |theta| <= 12 deg
+    np.testing.assert_allclose(grid.interpolate(clipped, pts[inner]), want[inner], atol=1e-12)
+
+
+def test_learning_from_the_hand_policy_keeps_it():
+    """Started at the clipped hand policy, the paper's learner and a 4-rollout learner keep
+    inserting (every unperturbed trial succeeds) and move the weights little."""
+    settings = planar_task.Settings(contact="penalty", duration=1.5)
+    hand = L.hand_policy(w_max=settings.w_max)
+    learners = [L.Learner.coupled(), L.Learner.scaled((1.0, 1.0, 0.04), 0.1, 0.012, rollouts=4, antithetic=True)]
+    conds = [L.Condition(1.0, learner=lr) for lr in learners]
+    r = L.train(conds, settings, 6, np.random.default_rng(1), W0=hand)
+    assert r.success.all(), r.success
+    assert np.abs(r.W - hand).max(axis=(0, 1))[:2].max() < 0.5  # [N]
+    assert not np.array_equal(r.W[0], hand)  # it did learn
+
+
+def test_a_condition_learns_the_same_alone_as_beside_others():
+    """Each trial's start and perturbation draws are shared by the conditions of a batch and the
+    encoders draw from their own stream, so a noise-free condition's learning does not depend
+    on what else is in the batch."""
+    alone = L.train([L.Condition(1.0)], SHORT, 3, np.random.default_rng(2))
+    beside = L.train([L.Condition(4.0, noise_sigma=0.01), L.Condition(1.0)], SHORT, 3, np.random.default_rng(2))
+    np.testing.assert_array_equal(alone.curves[0], beside.curves[1])
+    np.testing.assert_array_equal(alone.W[0], beside.W[1])
+
+
+def test_plan_lays_out_antithetic_pairs_and_shared_noise_rows():
+    pair = L.Learner(rollouts=4, antithetic=True)
+    p = L.plan([L.Condition(1.0), L.Condition(2.0, learner=pair)], SHORT, L.Learner())
+    np.testing.assert_array_equal(p.nominal, [0, 2])
+    np.testing.assert_array_equal(p.perturbed[1], [3, 4, 5, 6])
+    np.testing.assert_array_equal(p.noise_row[[1, 3, 4, 5, 6]], [0, 0, 0, 1, 1])  # K=1 shares row 0 with pair 0
+    np.testing.assert_array_equal(p.noise_sign[[3, 4, 5, 6]], [1, -1, 1, -1])
+    assert np.all(p.sigma_z[p.nominal] == 0) and np.all(p.sigma_z[p.perturbed[1]] > 0)
+
+
+def test_more_rollouts_cost_more_arms_per_trial():
+    assert L.Learner().rollouts_per_trial == 2
+    assert L.Learner(rollouts=4, antithetic=True).rollouts_per_trial == 5
+    r = L.train([L.Condition(1.0, learner=L.Learner(rollouts=2, antithetic=True))], SHORT, 2,
+                np.random.default_rng(0))
+    assert r.curves.shape == (1, 2) and np.any(r.W != 0)

@@ -36,6 +36,22 @@ def paper_grid() -> InterpGrid:
                       highs=(0.075, 0.120, math.radians(30)), n_points=(11, 11, 11))
 
 
+HAND_GAINS = (50.0, 3.0, 0.5)
+"""(k_x [N/m], F [N], k_theta [Nm/rad]) of :func:`hand_policy`"""
+
+
+def hand_policy(grid: InterpGrid | None = None, gains=HAND_GAINS, w_max=None) -> np.ndarray:
+    """A control policy, not in the paper: ``w = (-k_x x, -F, -k_theta theta)`` (centre in x,
+    push down, keep upright) on the grid's nodes, ``(n_nodes, 3)``. Linear in the pose, so the
+    grid's multilinear interpolation reproduces it exactly inside the box; with ``w_max`` the
+    node values are clipped to it as the learner's are (``|k_theta theta| > 0.1 Nm`` at
+    ``|theta| >= 12 deg`` with the default gains)."""
+    pts = (grid or paper_grid()).node_points()
+    kx, force, kt = gains
+    W = np.stack([-kx * pts[:, 0], np.full(len(pts), -float(force)), -kt * pts[:, 2]], axis=1)
+    return W if w_max is None else np.clip(W, -np.asarray(w_max, dtype=float), np.asarray(w_max, dtype=float))
+
+
 COST_MODES = ("time", "sum")
 """How E adds up the stage costs: ``time``, the time integral ``sum_n g dt_c``; ``sum``, the
 paper's ``sum_n g`` times the constant :data:`BASE_PERIOD` (so that both agree at 0.01 s
@@ -75,7 +91,7 @@ class Learner:
         if not (math.isfinite(alpha) and alpha > 0):
             raise ParameterError(f"alpha must be finite and > 0, got {alpha!r}")
         sig = np.asarray(sigma, dtype=float)
-        return cls(sigma=tuple(sig), step=tuple(alpha * sig**2), **kwargs)
+        return cls(sigma=tuple(float(v) for v in sig), step=tuple(float(v) for v in alpha * sig**2), **kwargs)
 
     @classmethod
     def scaled(cls, scale, noise: float, step: float, **kwargs) -> Learner:
@@ -83,7 +99,7 @@ class Learner:
         scale``, ``eta = step scale^2`` (e.g. ``scale = (1, 1, L)``: a torque counted as the
         force ``w_theta / L`` across a lever ``L``)."""
         sc = np.asarray(scale, dtype=float)
-        return cls(sigma=tuple(noise * sc), step=tuple(step * sc**2), **kwargs)
+        return cls(sigma=tuple(float(v) for v in noise * sc), step=tuple(float(v) for v in step * sc**2), **kwargs)
 
     @property
     def rollouts_per_trial(self) -> int:
@@ -320,9 +336,12 @@ def train(conditions: Sequence[Condition], settings: Settings, n_trials: int,
     noise = np.array([c.noise_sigma for c in conditions])[p.which]
     exact = np.array([not c.nominal_noise for c in conditions])
     noise[p.nominal[exact]] = 0.0
+    # the encoders draw from their own stream, so that the starts and perturbations a condition
+    # sees do not depend on how many arms share the batch
+    encoders = np.random.default_rng(rng.integers(2**63))
     sim = make_arm(settings.contact, len(p.which), stiffness_scale=np.array([c.stiffness for c in conditions])[p.which],
-                   noise_sigma=noise, peg_width=settings.peg_width, hole_width=settings.hole_width, rng=rng,
-                   contact_stiffness=settings.contact_stiffness)
+                   noise_sigma=noise, peg_width=settings.peg_width, hole_width=settings.hole_width, rng=encoders,
+                   contact_stiffness=settings.contact_stiffness, dt=settings.physics_dt)
     if W0 is None:
         W = np.zeros((C, grid.n_nodes, 3))
     else:
@@ -403,4 +422,4 @@ def _make_sim(conditions, settings, rng, *, reps, hole_width, peg_width=None):
         stiffness_scale=np.repeat([c.stiffness for c in conditions], reps),
         noise_sigma=np.repeat([c.noise_sigma for c in conditions], reps),
         peg_width=peg_width or settings.peg_width, hole_width=hole_width, rng=rng,
-        contact_stiffness=settings.contact_stiffness)
+        contact_stiffness=settings.contact_stiffness, dt=settings.physics_dt)

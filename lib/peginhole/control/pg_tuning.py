@@ -28,8 +28,8 @@ from peginhole.config import ParameterError
 from peginhole.control import insertion_pg as L
 from peginhole.sim import planar, planar_task
 
-ESTIMATORS = {"K=1": (1, False), "K=2": (2, False), "±Z pair": (2, True), "K=4": (4, False),
-              "two ±Z pairs": (4, True)}
+ESTIMATORS = {"1 rollout": (1, False), "2 rollouts": (2, False), "±Z pair": (2, True), "4 rollouts": (4, False),
+              "2 ±Z pairs": (4, True)}
 """name -> (perturbed rollouts per trial, antithetic)"""
 
 
@@ -41,7 +41,7 @@ class Rule:
     """stage A: perturbation std s [N] of w_x and w_y (w_theta: s L)"""
     steps: tuple[float, ...] = (0.006, 0.012, 0.024, 0.048, 0.096)
     """stage A: step h [N^2 per unit of cost] of w_x and w_y (w_theta: h L^2)"""
-    estimators: tuple[str, ...] = ("K=2", "±Z pair", "K=4", "two ±Z pairs")
+    estimators: tuple[str, ...] = ("2 rollouts", "±Z pair", "4 rollouts", "2 ±Z pairs")
     """stage B: the estimators tried (keys of :data:`ESTIMATORS`)"""
     step_factors: tuple[float, ...] = (1.0, 2.0, 4.0)
     """stages B and C: multiples of the incumbent's step tried"""
@@ -67,7 +67,7 @@ class Rule:
     def scale(self) -> tuple[float, float, float]:
         return (1.0, 1.0, self.lever)
 
-    def learner(self, noise: float, step: float, estimator: str = "K=1", half_life: float = 0.0) -> L.Learner:
+    def learner(self, noise: float, step: float, estimator: str = "1 rollout", half_life: float = 0.0) -> L.Learner:
         k, anti = ESTIMATORS[estimator]
         return L.Learner.scaled(self.scale, noise, step, rollouts=k, antithetic=anti, half_life=half_life)
 

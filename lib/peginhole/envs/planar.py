@@ -9,6 +9,7 @@ from gymnasium import spaces
 
 from peginhole.config import ParameterError, check_range, fixed_vector
 from peginhole.sim import planar
+from peginhole.sim.planar_render import render_arm
 from peginhole.sim.planar_task import BASE_PERIOD, Settings, sample_starts, stage_cost
 
 
@@ -22,19 +23,22 @@ class PlanarCompliantEnv(gym.Env):
     hole, without gravity or friction, simulated with pymunk at 1 kHz
     (:class:`peginhole.sim.planar.PlanarArmSim`). The agent commands a Cartesian wrench at
     the end effector (the tip of link 3, which holds the peg), mapped to actuator torques by
-    ``tau = J(theta)^T a`` with the Jacobian at the sensed joint angles, as the paper's policy
+    ``tau = J(theta)^T w`` with the Jacobian at the sensed joint angles, as the paper's policy
     does.
 
     ## Action Space
 
-    ``Box(-w_max, w_max, (3,), float32)``: ``(w_x [N], w_y [N], w_theta [Nm])``, held for one
-    control period (0.01 s by default). Default ``w_max = (5, 5, 0.1)``.
+    ``Box(-1, 1, (3,), float32)``: the wrench as a fraction of its bound,
+    ``w = a * w_max`` with ``w_max = (5 N, 5 N, 0.1 Nm)`` for ``(w_x, w_y, w_theta)`` (the bound
+    notebook 04's learner clips its policy to), held for one control period (0.01 s by
+    default). Actions outside [-1, 1] are clipped.
 
     ## Observation Space
 
-    ``Box(-inf, inf, (6,), float32)``: the encoder readings ``[theta_1, theta_2, theta_3,
-    phi_1, phi_2, phi_3]`` [rad] (joint angles, spring displacements), with encoder noise
-    ``N(0, sigma_n^2)`` clipped at ``2 sigma_n`` when ``noise_sigma > 0``.
+    ``Box(-pi, pi, (6,), float32)``: the encoder readings ``[theta_1, theta_2, theta_3,
+    phi_1, phi_2, phi_3]`` [rad] (joint angles, spring displacements) as an absolute encoder
+    reports them, wrapped to [-pi, pi), with encoder noise ``N(0, sigma_n^2)`` clipped at
+    ``2 sigma_n`` when ``noise_sigma > 0``.
 
     ## Rewards
 
@@ -54,12 +58,16 @@ class PlanarCompliantEnv(gym.Env):
 
     ## Arguments
 
-    ``gymnasium.make("peginhole/PlanarCompliant-v0", stiffness_scale=1.0, noise_sigma=0.0,
+    ``gymnasium.make("peginhole/PlanarCompliant-v1", stiffness_scale=1.0, noise_sigma=0.0,
     control_period=0.01, peg_width=0.04, hole_width=0.05, duration=2.0, render_mode=None)``
 
     ## Version History
 
-    * v0: initial version.
+    * v1: actions normalised to [-1, 1] (scaled inside to the same forces and torque, the
+      bound ``w_max``), observations wrapped to [-pi, pi) with that bounded Box (v0's action
+      space was ``Box([-5, -5, -0.1], [5, 5, 0.1])`` and its observation space unbounded;
+      dynamics, reward, start and episode end are unchanged).
+    * v0: initial version (no longer registered: ``gymnasium.make`` names v1 instead).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -85,16 +93,18 @@ class PlanarCompliantEnv(gym.Env):
         self.render_mode = render_mode
         self.sim = planar.PlanarArmSim(1, stiffness_scale=stiffness_scale, noise_sigma=noise_sigma,
                                        peg_width=peg_width, hole_width=hole_width)
-        w_max = np.asarray(self.settings.w_max, dtype=np.float32)
-        self.action_space = spaces.Box(-w_max, w_max, shape=(3,), dtype=np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(6,), dtype=np.float32)
+        self.w_max = np.asarray(self.settings.w_max, dtype=float)  # [N, N, Nm] the wrench at a = +-1
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        self.observation_space = spaces.Box(-np.pi, np.pi, shape=(6,), dtype=np.float32)
         self._substeps = int(round(self.control_period / self.sim.dt))
         self._max_steps = int(round(duration / self.control_period))
         self._obs: tuple[np.ndarray, np.ndarray] | None = None
 
     def _observe(self) -> np.ndarray:
         self._obs = self.sim.measure()
-        return np.concatenate([self._obs[0][0], self._obs[1][0]]).astype(np.float32)
+        reading = np.concatenate([self._obs[0][0], self._obs[1][0]])
+        wrapped = (reading + np.pi) % (2 * np.pi) - np.pi  # an absolute encoder's angle
+        return np.clip(wrapped.astype(np.float32), self.observation_space.low, self.observation_space.high)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -109,11 +119,11 @@ class PlanarCompliantEnv(gym.Env):
     def step(self, action):
         if self._obs is None:
             raise RuntimeError("call reset() before step()")
-        a = np.clip(fixed_vector(action, "action", 3, "w_x, w_y [N], w_theta [N m]"), self.action_space.low,
-                    self.action_space.high)
+        a = np.clip(fixed_vector(action, "action", 3, "w_x, w_y, w_theta as fractions of w_max"), -1.0, 1.0)
+        w = a * self.w_max
         theta_m, phi_m = self._obs
         jac = planar.jacobian(theta_m[0], peg_length=self.settings.force_offset)
-        self.sim.set_torque(np.einsum("ij,i->j", jac, a)[None])
+        self.sim.set_torque(np.einsum("ij,i->j", jac, w)[None])
         self.sim.step(self._substeps)
         self._steps += 1
         obs = self._observe()
@@ -130,8 +140,6 @@ class PlanarCompliantEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        from peginhole.plotting.planar import render_arm
-
         theta, _ = self.sim.joint_state()
         return render_arm(theta[0], peg_width=self.sim.peg_width, hole_width=self.sim.hole_width)
 

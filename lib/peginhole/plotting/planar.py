@@ -11,7 +11,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
-from PIL import Image, ImageDraw
+from PIL import Image
 
 from peginhole.plotting import curve_with_ci
 from peginhole.sim import planar
@@ -115,46 +115,7 @@ def success_table(labels: Sequence[str], ours: Sequence[Sequence[float]],
     return fig
 
 
-# ---------------------------------------------------------------- animation frames
-def render_arm(theta: np.ndarray, *, peg_width: float = planar.PEG_WIDTH,
-               hole_width: float = planar.HOLE_WIDTH, size: tuple[int, int] = (320, 240),
-               label: str = "") -> np.ndarray:
-    """An RGB frame (``uint8``, H x W x 3) of the arm at joint angles ``theta``, the peg and
-    the hole, drawn around the hole (the shoulder is off-frame to the upper left)."""
-    W, H = size
-    scale = W / 0.36  # [px/m]
-    cx, cy = planar.HOLE_MOUTH[0] - 0.08, planar.HOLE_MOUTH[1] + 0.06  # view centre [m]
-
-    def px(p):
-        return (W / 2 + (p[0] - cx) * scale, H / 2 - (p[1] - cy) * scale)
-
-    img = Image.new("RGB", (W, H), (255, 255, 255))
-    d = ImageDraw.Draw(img)
-    hx, hy = planar.HOLE_MOUTH
-    w, dep = hole_width / 2, planar.HOLE_DEPTH
-    block = (150, 150, 150)
-    d.polygon([px((hx - 1, hy)), px((hx - w, hy)), px((hx - w, hy - dep - 1)), px((hx - 1, hy - dep - 1))], fill=block)
-    d.polygon([px((hx + w, hy)), px((hx + 1, hy)), px((hx + 1, hy - dep - 1)), px((hx + w, hy - dep - 1))], fill=block)
-    d.polygon([px((hx - w, hy - dep)), px((hx + w, hy - dep)), px((hx + w, hy - 1)), px((hx - w, hy - 1))], fill=block)
-    a = np.cumsum(theta)
-    pts = [np.zeros(2)]
-    for i in range(3):
-        pts.append(pts[-1] + planar.LINK_LENGTH[i] * np.array([math.cos(a[i]), math.sin(a[i])]))
-    for p0, p1 in zip(pts[:-1], pts[1:]):
-        d.line([px(p0), px(p1)], fill=(40, 40, 40), width=4)
-    for p in pts[1:]:
-        x, y = px(p)
-        d.ellipse([x - 4, y - 4, x + 4, y + 4], fill=(200, 60, 60))
-    u = np.array([math.cos(a[2]), math.sin(a[2])])
-    n = np.array([-u[1], u[0]])
-    tip, h = pts[3], peg_width / 2
-    corners = [tip - h * n, tip - h * n + planar.PEG_LENGTH * u, tip + h * n + planar.PEG_LENGTH * u, tip + h * n]
-    d.polygon([px(c) for c in corners], fill=(70, 130, 200), outline=(20, 40, 90))
-    if label:
-        d.text((6, 6), label, fill=(0, 0, 0))
-    return np.asarray(img)
-
-
+# ---------------------------------------------------------------- animation
 def save_gif(frames: Sequence[np.ndarray], path: Path | str, *, fps: float = 25) -> Path:
     """Write RGB frames (``uint8``, H x W x 3, all of one size) as a looping animated GIF of
     ``fps`` frames per second; returns the path. The package's one GIF writer: every notebook's
@@ -267,4 +228,78 @@ def grouped_success(labels: Sequence[str], groups: Mapping[str, Sequence[np.ndar
     ax.set_ylim(0, 1.1)
     ax.set_title(title)
     ax.legend(frameon=False, fontsize=7, ncol=min(n, 4))
+    return fig
+
+
+# ---------------------------------------------------------------- the learner
+def distance_curves(trials: np.ndarray, curves: Mapping[str, np.ndarray], *, title: str = ""):
+    """Distance of the learned weights from the clipped hand policy per component (RMS over the
+    nodes, weighted by the hand policy's visits) against the trial, mean and 95% CI over seeds.
+    ``curves[label]`` is ``(seeds, snapshots, 3)``."""
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.2), constrained_layout=True)
+    for label, c in curves.items():
+        for k, ax in enumerate(axes):
+            curve_with_ci(ax, np.asarray(c)[:, :, k], x=trials, label=label)
+    for ax, name in zip(axes, ("w_x [N]", "w_y [N]", "w_theta [Nm]")):
+        ax.set_xlabel("trial")
+        ax.set_title(f"distance to the hand policy, {name}", fontsize=9)
+        ax.set_ylim(bottom=0)
+    axes[0].legend(frameon=False, fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def tuning_figure(tuning: Mapping[str, Mapping], noises: Sequence[float], steps: Sequence[float]):
+    """The tuning rule's scores: stage A as a noise x step map, stages B and C as bars, each
+    candidate's mean success over the tuning seeds (the chosen one outlined)."""
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), constrained_layout=True,
+                             gridspec_kw={"width_ratios": [1, 1.4, 1]})
+    a = tuning["A"]
+    grid = np.array([[a["scores"][k] for k in a["scores"] if a["learners"][k].sigma[0] == s] for s in noises])
+    im = axes[0].imshow(grid, vmin=0, vmax=1, cmap="viridis", aspect="auto")
+    axes[0].set_xticks(range(len(steps)), [f"{h:g}" for h in steps])
+    axes[0].set_yticks(range(len(noises)), [f"{s:g}" for s in noises])
+    for (i, j), v in np.ndenumerate(grid):
+        axes[0].text(j, i, f"{v:.2f}", ha="center", va="center", color="w" if v < 0.5 else "k", fontsize=8)
+    axes[0].set_xlabel("step h")
+    axes[0].set_ylabel("noise s [N]")
+    axes[0].set_title("A: one perturbed rollout", fontsize=9)
+    fig.colorbar(im, ax=axes[0], shrink=0.8)
+    for ax, name in zip(axes[1:], ("B", "C")):
+        st = tuning[name]
+        keys = list(st["scores"])
+        vals = [st["scores"][k] for k in keys]
+        colors = ["C3" if k == st["choice"] else "C0" for k in keys]
+        ax.barh(range(len(keys)), vals, color=colors)
+        ax.set_yticks(range(len(keys)), [k.split(", ", 2)[-1] + f" (h {k.split(', ')[1][2:]})" for k in keys],
+                      fontsize=7)
+        ax.invert_yaxis()
+        ax.set_xlim(0, 1)
+        ax.axvline(0.9, color="0.5", ls=":", lw=1)
+        ax.set_xlabel("success after the trials (tuning seeds)")
+        ax.set_title(f"{name}: {'variance reduction' if name == 'B' else 'decaying step'}", fontsize=9)
+    return fig
+
+
+def ease_figure(stiffness: Sequence[float], ease: Mapping[float, np.ndarray], hand: np.ndarray,
+                learned: Mapping[str, Sequence[np.ndarray]]):
+    """How easy the task is at each stiffness: the clipped hand policy, random perturbations of
+    it (one line per perturbation scale) and the learned policies (mean ± 95% CI over seeds)."""
+    from peginhole.plotting import mean_ci
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.4))
+    x = np.arange(len(stiffness))
+    ax.plot(x, hand, "k-o", label="hand policy (clipped)")
+    for j, (sc, v) in enumerate(ease.items()):
+        ax.plot(x, v, "--", marker=".", color=f"C{j + 2}", label=f"hand + noise {sc:g} w_max per node")
+    for j, (label, vals) in enumerate(learned.items()):
+        m, h = zip(*(mean_ci(np.asarray(v, dtype=float)[:, None]) for v in vals))
+        ax.errorbar(x + 0.05 * (j + 1), [mi[0] for mi in m], yerr=[hi[0] for hi in h], fmt="s", ms=4, capsize=2,
+                    color=f"C{j}", label=label)
+    ax.set_xticks(x, [f"{s:g}x" for s in stiffness])
+    ax.set_xlabel("stiffness")
+    ax.set_ylabel("success ratio")
+    ax.set_ylim(0, 1.05)
+    ax.legend(frameon=False, fontsize=7, loc="lower left")
     return fig

@@ -52,6 +52,8 @@ class Settings:
     """contact model between peg and hole: one of :data:`CONTACT_MODELS`"""
     contact_stiffness: float = 1.0e5
     """[N/m] the virtual spring of the penalty contact (paper: unstated)"""
+    physics_dt: float = planar.DT
+    """[s] the simulator's step (paper: 1 kHz, RK4 for the penalty contact)"""
     peg_width: float = planar.PEG_WIDTH
     """[m]"""
     hole_width: float = planar.HOLE_WIDTH
