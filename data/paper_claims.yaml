@@ -182,7 +182,7 @@ claims:
     paper_value: null
     unit: ""
     compare: {kind: holds}
-    note: "\"w_y always pulls it down to the goal\". Per seed: 1 if w_y < 0 (downwards) in the visited bins at theta = 0."
+    note: "\"w_y always pulls it down to the goal\". Per seed: 1 if w_y < 0 (downwards) at every node of the theta = 0 plane that took part in at least 50 control steps of training (a node touched once carries only noise)."
   - id: p3.fig6.wtheta_rotates_upright
     notebook: "04"
     source: "Fig. 6"
