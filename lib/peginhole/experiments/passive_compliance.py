@@ -123,8 +123,13 @@ class Config(NotebookConfig):
     render_gif: bool = True
     """write animated GIFs of a learned insertion from each side"""
 
+    # every stage, claim and table of the full run, on one tuning seed with two candidates per choice
     QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "model_seeds": 2, "study_seeds": 2, "tuning_seeds": [1000],
-                                       "trials": 40, "tests": 10, "ease_samples": 3, "render_gif": False}
+                                       "trials": 30, "tests": 10, "ease_samples": 2,
+                                       "tune_noises": [0.1, 0.2], "tune_steps": [0.006, 0.012],
+                                       "tune_estimators": ["±Z pair", "2 ±Z pairs"], "tune_step_factors": [1.0, 2.0],
+                                       "tune_half_lives": [50.0], "own_step_factors": [0.5, 1.0],
+                                       "render_gif": False}
 
     def check(self) -> None:
         if len(self.paper_sigma_z) != 3 or len(self.w_max) != 3:
