@@ -116,3 +116,23 @@ def test_more_rollouts_cost_more_arms_per_trial():
     r = L.train([L.Condition(1.0, learner=L.Learner(rollouts=2, antithetic=True))], SHORT, 2,
                 np.random.default_rng(0))
     assert r.curves.shape == (1, 2) and np.any(r.W != 0)
+
+
+def test_seed_records_keep_a_column_for_a_condition_only_the_first_seeds_ran(tmp_path):
+    """The open-choice studies run on the first seeds only: the success table has their column,
+    empty for the later seeds, instead of failing on a seed that lacks it."""
+    from peginhole.experiments import passive_compliance as pc
+
+    class FakeRun:
+        def data_path(self, name):
+            return tmp_path / name
+
+    def seed(names, ok):
+        return {"names": names, "curves": {n: np.array([2.0, 1.0]) for n in names},
+                "success": {n: np.array([ok, 1.0]) for n in names}}
+
+    written = pc.write_seed_records(FakeRun(), [seed(["table2/1x", "sum/table4/1x"], 0.0), seed(["table2/1x"], 1.0)], [0, 5])
+    assert [p.name for p in written] == ["learning_curves_seed0.csv", "learning_curves_seed5.csv", "test_success.csv"]
+    lines = (tmp_path / "test_success.csv").read_text().splitlines()
+    assert lines[0] == "seed,table2/1x,sum/table4/1x"
+    assert lines[1:] == ["0,0.5,0.5", "5,1,nan"]

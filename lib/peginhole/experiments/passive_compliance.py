@@ -466,8 +466,9 @@ def insertion_frames(r: L.Rollout, index: int = 0, label: str = "", every: int =
 def write_seed_records(run, results: list[dict], seeds, tag: str = "") -> list:
     """Per seed, a tabular progress record beside the results: the unperturbed cost E(w) of
     every trial for every condition (``learning_curves<tag>_seed<s>.csv``), and one table
-    of test success ratios per condition and seed (``test_success<tag>.csv``); ``tag`` names
-    a contact model other than the paper's (e.g. ``_impulse``)."""
+    of test success ratios per condition and seed (``test_success<tag>.csv``, a column for every
+    condition any seed ran, empty (NaN) where a seed did not run it: the open-choice studies run on
+    the first seeds only); ``tag`` names a contact model other than the paper's (e.g. ``_impulse``)."""
     paths = []
     for seed, r in zip(seeds, results):
         names = r["names"]
@@ -475,8 +476,8 @@ def write_seed_records(run, results: list[dict], seeds, tag: str = "") -> list:
         path = run.data_path(f"learning_curves{tag}_seed{seed}.csv")
         np.savetxt(path, rows, delimiter=",", header="trial," + ",".join(names), comments="", fmt="%.6g")
         paths.append(path)
-    names = results[0]["names"]
-    table = np.array([[r["success"][n].mean() for n in names] for r in results])
+    names = list(dict.fromkeys(n for r in results for n in r["names"]))
+    table = np.array([[r["success"][n].mean() if n in r["success"] else np.nan for n in names] for r in results])
     path = run.data_path(f"test_success{tag}.csv")
     np.savetxt(path, np.column_stack([np.asarray(list(seeds)), table]), delimiter=",",
                header="seed," + ",".join(names), comments="", fmt="%.6g")
