@@ -523,3 +523,18 @@ def test_the_theory_section_is_judged_and_rendered_like_a_paper(tmp_path):
     assert "## w: Whitney's quasi-static theory (validation of the 3D simulator)" in text
     assert "| `w.twopoint.depth_residual` stall depth minus the two-point depth | Whitney (1982) | 0 mm |" in text
     assert "| w | 0 | 1 | 0 | 1 | 0 | 0 | 0 | — |" in text
+
+
+def test_a_claim_recorded_before_its_control_is_judged_again_when_the_control_is_recorded(tmp_path, claims_file):
+    """The stored entry (results/claims/<notebook>.json) names its control's verdict, not the
+    "not yet run" it saw when it was recorded first."""
+    led = Ledger("04_passive_compliance", tmp_path, claims_path=claims_file)
+    led.record("p3.fig8.no_convergence_100x", [1.0, 1.0, 1.0])
+    assert "not yet run" in led.entries["p3.fig8.no_convergence_100x"]["rule"]
+    led.record("p3.fig5.cost_drops", [0.0, 0.0, 0.0])  # the control fails
+    stored = json.loads(led.path.read_text())["claims"]["p3.fig8.no_convergence_100x"]
+    assert stored["verdict"] == "not testable"
+    assert "not yet run" not in stored["rule"] and "not reproduced" in stored["rule"]
+    led.record("p3.fig5.cost_drops", [1.0, 1.0, 1.0])  # recorded again, it holds
+    stored = json.loads(led.path.read_text())["claims"]["p3.fig8.no_convergence_100x"]
+    assert stored["verdict"] == "reproduced", stored

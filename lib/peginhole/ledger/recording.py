@@ -174,8 +174,21 @@ class Ledger:
         if note:
             entry["note"] = note
         self.entries[claim.id] = entry
+        self._rejudge_dependents(claim.id, load_claims(self.claims_path))
         self.save()
         return entry
+
+    def _rejudge_dependents(self, control_id: str, claims: dict[str, Claim]) -> None:
+        """Entries recorded before their control ``control_id``: judged again against its verdict
+        now (and so on down the chain), so that none keeps "not yet run" as its control's state."""
+        ce = self.entries[control_id]
+        for cid, e in self.entries.items():
+            c = claims.get(cid)
+            if c is None or c.control != control_id or cid == control_id:
+                continue
+            j = judge(c, e, params=self.params, control_verdict=(ce["verdict"], ce["rule"]))
+            e.update({"mean": j["mean"], "ci95": j["ci95"], "n": j["n"], "verdict": j["verdict"], "rule": j["rule"]})
+            self._rejudge_dependents(cid, claims)
 
     def save(self) -> Path:
         """Write this run's entries (atomically: the file is the old one or the whole new one)."""
