@@ -108,3 +108,22 @@ def test_the_command_reruns_with_nothing_cached_into_its_build_folder_then_compa
     assert main(["verify", "--only", "04", "--build-dir", str(tmp_path), "--quiet"]) == 0
     assert seen == {"fresh": True, "results": tmp_path.resolve() / "results", "notebooks": ["04"], "at_budget": True}
     assert "every claim identical to the committed one" in capsys.readouterr().out
+
+
+def test_the_command_says_what_the_rerun_is_expected_to_take_and_which_times_predate_the_claims(tmp_path, monkeypatch):
+    from peginhole import runner, timings
+    from peginhole.__main__ import _expected_time
+
+    (tmp_path / "claims").mkdir()
+    (tmp_path / "claims" / "00_sim_validation.json").write_text("{}")
+    (tmp_path / "claims" / "04_passive_compliance.json").write_text("{}")
+    digest = timings.claims_digests(tmp_path)["00_sim_validation"]
+    (tmp_path / "timings.json").write_text(json.dumps({
+        "00_sim_validation": 480.0, "04_passive_compliance": 720.0,
+        "_records": {"00_sim_validation": {"claims": digest}, "04_passive_compliance": {"claims": "an older file"}}}))
+    monkeypatch.setattr(paths, "RESULTS_DIR", tmp_path)
+    line = _expected_time(runner.make_plan(only=["00", "04"]))
+    assert line == ("verify: the latest timed full runs of these notebooks took 20 min: 00_sim_validation 8 min, "
+                    "04_passive_compliance 12 min (timed before its committed claims: may differ)")
+    (tmp_path / "timings.json").write_text("{}")
+    assert _expected_time(runner.make_plan(only=["00"])) == "verify: no recorded full-run time for these notebooks"

@@ -94,6 +94,7 @@ def _verify(args: argparse.Namespace) -> int:
         plan = runner.make_plan(only=args.only, jobs=args.jobs)
     else:
         plan = runner.make_plan(only=args.only, jobs=args.jobs, build_dir=args.build_dir, scheduler=args.scheduler)
+        print(_expected_time(plan), flush=True)
         rc = runner.reproduce(plan, fresh=True, log=not args.quiet)
         if rc:
             return rc
@@ -104,6 +105,25 @@ def _verify(args: argparse.Namespace) -> int:
     print("\n".join(verify.report_lines(checks, args.tolerance)))
     return 0 if verify.agrees(checks) else 1
 
+
+def _expected_time(plan: runner.Plan) -> str:
+    """What the committed timings say a fresh run of the plan's notebooks takes (run one at a time),
+    naming the times that predate the committed claims (the notebook changed since it was timed)."""
+    recorded = timings.read(paths.RESULTS_DIR)
+    current = timings.claims_digests(paths.RESULTS_DIR)
+    parts, total, missing = [], 0.0, []
+    for stem in (p.stem for p in plan.notebooks.values()):
+        seconds = recorded.get(stem)
+        if not isinstance(seconds, (int, float)):
+            missing.append(stem)
+            continue
+        total += seconds
+        stale = " (timed before its committed claims: may differ)" if timings.predates(recorded, stem, current) else ""
+        parts.append(f"{stem} {seconds / 60:.0f} min{stale}")
+    if not parts:
+        return "verify: no recorded full-run time for these notebooks"
+    line = f"verify: the latest timed full runs of these notebooks took {total / 60:.0f} min: " + ", ".join(parts)
+    return line + (f"; no time recorded for {', '.join(missing)}" if missing else "")
 
 if __name__ == "__main__":
     sys.exit(main())
