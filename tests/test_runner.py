@@ -61,13 +61,15 @@ def test_quick_runs_never_write_into_the_repository_results(tmp_path):
 
 
 def test_runs_at_other_parameters_leave_the_reference_alone_unless_in_place():
+    committed = runner.notebook_parameters(runner.discover()["04"])["seeds"]  # as written in the cell
+    assert parse_value(committed) != 3
     custom = make_plan(only=["04"], params=[("seeds", "3")])
     assert not custom.in_place and custom.results_dir == paths.CUSTOM_DIR / "results"
     assert custom.parameters["04"]["out_dir"] == str(paths.CUSTOM_DIR / "results")
     forced = make_plan(only=["04"], params=[("seeds", "3")], in_place=True)
     assert forced.in_place and forced.results_dir == paths.RESULTS_DIR
     # the committed value is no other parameter: such a run is the reference run
-    same = make_plan(only=["04"], params=[("seeds", "5")])
+    same = make_plan(only=["04"], params=[("seeds", str(committed))])
     assert same.in_place and same.results_dir == paths.RESULTS_DIR
     with pytest.raises(RunnerError, match="--in-place"):
         make_plan(quick=True, in_place=True)
