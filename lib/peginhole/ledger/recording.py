@@ -160,35 +160,35 @@ class Ledger:
                 "success_time": {arm: v[2] for arm, v in per_arm.items()}}
 
     def _store(self, claim: Claim, entry: dict[str, Any], figure: str | None, note: str) -> dict[str, Any]:
-        ctl = None
-        if claim.control is not None:
-            claims = load_claims(self.claims_path)
-            ce = self.entries.get(claim.control)
-            cj = judge(claims[claim.control], ce, params=self.params)
-            ctl = (cj["verdict"], cj["rule"])
-        j = judge(claim, entry, params=self.params, control_verdict=ctl)
-        entry = {**entry, "mean": j["mean"], "ci95": j["ci95"], "n": j["n"],
-                 "verdict": j["verdict"], "rule": j["rule"]}
+        claims = load_claims(self.claims_path)
+        entry = self._judged(claim, entry, claims)
         if figure:
             entry["figure"] = f"figures/{self.notebook}/{figure}"
         if note:
             entry["note"] = note
         self.entries[claim.id] = entry
-        self._rejudge_dependents(claim.id, load_claims(self.claims_path))
+        self._rejudge_dependents(claim.id, claims)
         self.save()
         return entry
 
+    def _judged(self, claim: Claim, entry: dict[str, Any], claims: dict[str, Claim]) -> dict[str, Any]:
+        """``entry`` with its statistic, verdict and rule, read against its control's stored entry
+        (not yet recorded: "not yet run")."""
+        ctl = None
+        if claim.control is not None:
+            ce = self.entries.get(claim.control) or judge(claims[claim.control], None, params=self.params)
+            ctl = (ce["verdict"], ce["rule"])
+        j = judge(claim, entry, params=self.params, control_verdict=ctl)
+        return {**entry, **{k: j[k] for k in ("mean", "ci95", "n", "verdict", "rule")}}
+
     def _rejudge_dependents(self, control_id: str, claims: dict[str, Claim]) -> None:
-        """Entries recorded before their control ``control_id``: judged again against its verdict
-        now (and so on down the chain), so that none keeps "not yet run" as its control's state."""
-        ce = self.entries[control_id]
-        for cid, e in self.entries.items():
+        """Entries recorded before their control ``control_id``: judged again against it now (and so
+        on down the chain), so that none keeps "not yet run" as its control's state."""
+        for cid, e in list(self.entries.items()):
             c = claims.get(cid)
-            if c is None or c.control != control_id or cid == control_id:
-                continue
-            j = judge(c, e, params=self.params, control_verdict=(ce["verdict"], ce["rule"]))
-            e.update({"mean": j["mean"], "ci95": j["ci95"], "n": j["n"], "verdict": j["verdict"], "rule": j["rule"]})
-            self._rejudge_dependents(cid, claims)
+            if c is not None and c.control == control_id and cid != control_id:
+                self.entries[cid] = self._judged(c, e, claims)
+                self._rejudge_dependents(cid, claims)
 
     def save(self) -> Path:
         """Write this run's entries (atomically: the file is the old one or the whole new one)."""
