@@ -1,11 +1,12 @@
 # Two entry points for a fresh machine with python3 and make:
 #   make reproduce   set up .venv, then regenerate every notebook at the papers' budgets
 #   make test        set up .venv, then run the whole test suite (incl. quick notebook runs)
-#   make lab         set up .venv, then open the notebooks in JupyterLab with the project's kernel
+#   make lab         set up .venv and JupyterLab (environment-lab.txt), then open the notebooks in it
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+LAB    := $(VENV)/.lab-installed
 
 .PHONY: venv reproduce quick test unit lab clean-build
 
@@ -27,7 +28,11 @@ quick: venv
 test: venv
 	$(PY) -m pytest -n 2 --dist loadgroup
 
-lab: venv
+$(LAB): $(STAMP) environment-lab.txt
+	$(PY) -m pip install --quiet -r environment-lab.txt
+	touch $(LAB)
+
+lab: $(LAB)
 	$(VENV)/bin/jupyter lab notebooks/
 
 unit: venv

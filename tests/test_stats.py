@@ -78,3 +78,18 @@ def test_restricted_mean_of_capped_runs_known_answer():
     with pytest.raises(stats.StatsError, match="one time and one success flag"):
         stats.restricted_mean([1, 2], [True], cap=200)
     assert math.isfinite(r.restricted_mean)
+
+
+def test_the_runner_and_the_ledger_import_without_scipy_stats():
+    """scipy.stats (about 2 s of CPU to import) comes with the first interval, not with the modules:
+    the runner's commands, a job's worker processes and the ledger's readers never pay for it."""
+    import subprocess
+    import sys
+
+    code = ("import sys, peginhole.runner, peginhole.run, peginhole.ledger, peginhole.stats\n"
+            "print(sorted(m for m in sys.modules if m.startswith('scipy.stats')))\n"
+            "peginhole.stats.t_interval([1.0, 2.0])\n"
+            "print('scipy.stats' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split("\n")
+    assert out[0] == "[]", out[0]
+    assert out[1] == "True"

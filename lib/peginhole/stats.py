@@ -25,7 +25,6 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
-from scipy import stats as _sp
 
 CONFIDENCE = 0.95
 """two-sided confidence level of every interval in the collection"""
@@ -33,6 +32,22 @@ BOOTSTRAP_RESAMPLES = 2000
 """resamples of the seed bootstrap of :func:`trend_statistic`"""
 BOOTSTRAP_SEED = 0
 """fixed generator seed of the trend bootstrap (same values -> same interval)"""
+
+
+def _t_quantile(q: float, df: int) -> float:
+    """Student-t quantile, ``scipy.stats.t.ppf(q, df)``. scipy.stats is imported here, on the first
+    interval, not with this module: it costs about 2 s of CPU per process, and most processes that
+    import the ledger (the runner's commands, a job's workers) never compute an interval."""
+    from scipy import stats as sp_stats
+
+    return sp_stats.t.ppf(q, df)
+
+
+def _sem(values: np.ndarray, axis: int | None = None) -> np.ndarray | float:
+    """Standard error of the mean, ``scipy.stats.sem`` (ddof = 1)."""
+    from scipy import stats as sp_stats
+
+    return sp_stats.sem(values, axis=axis)
 
 
 class StatsError(ValueError):
@@ -82,7 +97,7 @@ def t_interval(values: Sequence[float] | np.ndarray, confidence: float = CONFIDE
     mean = float(v.mean())
     if v.size < 2:
         return Interval(mean, None, 1)
-    half = float(_sp.t.ppf(0.5 + confidence / 2, v.size - 1) * _sp.sem(v))
+    half = float(_t_quantile(0.5 + confidence / 2, v.size - 1) * _sem(v))
     return Interval(mean, half, int(v.size))
 
 
@@ -98,7 +113,7 @@ def mean_halfwidth(curves: Sequence[Sequence[float]] | np.ndarray, axis: int = 0
     mean = c.mean(axis=axis)
     if n < 2:
         return mean, np.full_like(mean, np.nan)
-    return mean, _sp.t.ppf(0.5 + confidence / 2, n - 1) * _sp.sem(c, axis=axis)
+    return mean, _t_quantile(0.5 + confidence / 2, n - 1) * _sem(c, axis=axis)
 
 
 def blocked_kendall_tau(matrix: Sequence[Sequence[float]], conditions: Sequence[float]) -> float:
@@ -152,7 +167,7 @@ def trend_statistic(matrix: Sequence[Sequence[float]], conditions: Sequence[floa
         pick = np.concatenate([rows[k] for k in rng.integers(0, ids.size, ids.size)])
         boot[r] = blocked_kendall_tau(m[pick], conditions)
     n = ids.size
-    half = float(_sp.t.ppf(0.5 + CONFIDENCE / 2, n - 1) * math.sqrt(n / (n - 1)) * boot.std(ddof=1))
+    half = float(_t_quantile(0.5 + CONFIDENCE / 2, n - 1) * math.sqrt(n / (n - 1)) * boot.std(ddof=1))
     return Interval(tau, half, int(n))
 
 
