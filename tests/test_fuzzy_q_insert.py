@@ -136,12 +136,12 @@ def test_uncalibrated_settings_cannot_build_a_learner():
 
 # ---------------------------------------------------------------- the simulator: a quick run learns
 def test_quick_run_greedy_policy_improves_on_the_first_training_episodes():
-    """Quick budget (12 mm goal, 20 steps, 6 episodes, 2 seeds): on average over the seeds the
-    greedy policy after training needs fewer steps than the first training episodes did, and
-    its first greedy evaluation (before any training) is the constant controller."""
+    """The quick budget with a 12 mm goal and 20 steps (6 episodes, 2 seeds): on average over the
+    seeds the greedy policy after training needs fewer steps than the first training episodes did,
+    and its first greedy evaluation (before any training) is the constant controller."""
     from peginhole.experiments import fuzzy_q_insert as fq
 
-    cfg = fq.Config.create(quick=True)
+    cfg = fq.Config.create(quick=True, goal_depth_mm=12.0, k_max=20)
     s0 = cfg.settings()
     base = fq.baseline_rollouts(s0, cfg.calibration_runs, cfg.train_tilt_deg, seed=0)
     s = fq.calibrate(s0, base, cfg.input_percentiles, cfg.load_percentile)

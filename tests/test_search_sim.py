@@ -206,7 +206,7 @@ def test_config_rules_are_one_line_errors():
     with pytest.raises(ParameterError, match="seeds"):
         sm.Config.create(seeds=0)
     quick = sm.Config.create(quick=True)
-    assert quick.grid_half_range_mm == 3.0 and quick.seeds == 1
+    assert quick.seeds == 1  # the quick budget's one seed
     assert sm.Config.create(quick=True, seeds=3).seeds == 3
     starts = sm.Config.create().fig8_starts
     assert np.all(np.sign(starts) == [[-1, 1], [1, 1], [-1, -1], [1, -1]])

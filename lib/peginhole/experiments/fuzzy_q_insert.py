@@ -148,8 +148,8 @@ class Config(NotebookConfig):
     render_gif: bool = True
     """write an animated GIF of one learned insertion"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 6, "tilt_sweep_deg": [8.0], "goal_depth_mm": 12.0,
-                                       "k_max": 20, "sweep_scale": [1.0], "window": 2, "entire_tasks": 2,
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "episodes": 6, "tilt_sweep_deg": [8.0], "goal_depth_mm": 8.0,
+                                       "k_max": 12, "approach_height_mm": 4.0, "sweep_scale": [1.0], "window": 2, "entire_tasks": 2,
                                        "search_grid_mm": 2.0, "entire_range_mm": 4.0, "max_search_steps": 30,
                                        "calibration_runs": 2, "eval_every": 3, "ceiling_seeds": 1,
                                        "sensitivity_seeds": 1, "sensitivity_episodes": 4, "sensitivity_betas": [0.1],

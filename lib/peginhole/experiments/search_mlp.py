@@ -101,10 +101,10 @@ class Config(NotebookConfig):
     render_gif: bool = True
     """write an animated GIF of one search"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 1, "grid_half_range_mm": 3.0, "grid_spacing_mm": 0.5,
-                                       "map_half_range_mm": 4.0, "sim_starts": 0, "compare_starts": 8,
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 1, "grid_half_range_mm": 2.0, "grid_spacing_mm": 0.5,
+                                       "map_half_range_mm": 2.0, "sim_starts": 0, "compare_starts": 8,
                                        "compare_max_steps": 300, "max_search_steps": 30,
-                                       "fig8_offset_mm": 2.5, "slide_check": False, "render_gif": False}
+                                       "fig8_offset_mm": 2.0, "slide_check": False, "render_gif": False}
 
     def check(self) -> None:
         for name, half in (("grid_spacing_mm", "grid_half_range_mm"), ("search_step_mm", "grid_half_range_mm"),

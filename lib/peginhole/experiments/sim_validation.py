@@ -145,10 +145,11 @@ class Config(NotebookConfig):
     rcc_goal_mm: float = bounded(10.0, 2.0, 40.0)
     """tip depth [mm] that counts as inserted in the compliance-centre runs"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "clearances_mm": [1.0, 0.2], "twopoint_depths_mm": [5.0, 10.0],
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "clearances_mm": [1.0, 0.2], "twopoint_depths_mm": [5.0],
                                        "wedging_frictions": [0.3], "wedging_lambdas": [0.5, 1.6],
-                                       "jam_fx": [0.0], "jam_mirror_fx": [0.0], "jam_corner_sides": [1],
-                                       "max_steps": 250, "rcc_steps": 100}
+                                       "wedge_hold_steps": 30, "jam_fx": [0.0], "jam_mirror_fx": [0.0],
+                                       "jam_corner_sides": [1], "jam_hold_steps": 20, "jam_slide_steps": 50,
+                                       "max_steps": 250, "rcc_steps": 60}
 
     def check(self) -> None:
         if max(self.twopoint_depths_mm) >= self.hole_depth_mm - 2.0:
