@@ -50,18 +50,19 @@ def test_env_checker_passes(name):
 
 
 @pytest.mark.parametrize("name", ["dqn", "fldvtsp-ddpg"])  # one Discrete, one Box action space
-def test_sb3_learns_a_few_hundred_steps_and_the_networks_change(name):
+def test_sb3_learns_past_its_warm_up_and_the_networks_change(name):
     import torch
 
     seed_everything(0)
     env = WRAPPERS[name](_task(max_steps=30))
     small = Hyper(learning_starts=50, hidden=(16, 16))
-    model = (build_dqn(env, seed=0, hyper=small, total_steps=300) if isinstance(env.action_space, spaces.Discrete)
+    steps = 120  # 70 steps past the 50-step warm-up: gradient steps at each agent's train frequency
+    model = (build_dqn(env, seed=0, hyper=small, total_steps=steps) if isinstance(env.action_space, spaces.Discrete)
              else build_ddpg(env, seed=0, hyper=small))
     before = [p.detach().clone() for p in model.policy.parameters()]
-    model.learn(total_timesteps=300)
+    model.learn(total_timesteps=steps)
     after = list(model.policy.parameters())
-    assert model.num_timesteps == 300
+    assert model.num_timesteps == steps
     assert any(not torch.equal(a, b) for a, b in zip(after, before))  # gradient steps happened
     env.close()
 
