@@ -123,10 +123,14 @@ class Config(NotebookConfig):
     render_gif: bool = True
     """write animated GIFs of a learned insertion from each side"""
 
-    # every stage, claim and table of the full run, on one tuning seed with two candidates per choice
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "model_seeds": 2, "study_seeds": 2, "tuning_seeds": [1000],
-                                       "trials": 30, "tests": 10, "ease_samples": 2,
-                                       "tune_noises": [0.1, 0.2], "tune_steps": [0.006, 0.012],
+    # every stage, claim, table and figure of the full run (no GIF: its writer has a unit test), on one
+    # tuning seed with few candidates per choice: 10 trials (the fewest at which Fig. 5's last two
+    # 5-trial windows do not overlap) of 0.8 s (the hand policy still inserts in half or more of its
+    # tests at every stiffness), 2 tests; the open-choice studies on seed 0 only
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "model_seeds": 2, "study_seeds": 1, "tuning_seeds": [1000],
+                                       "trials": 10, "duration": 0.8, "tests": 2,
+                                       "ease_scales": [0.2], "ease_samples": 1, "dt_factors": [1.0, 0.5],
+                                       "tune_noises": [0.1], "tune_steps": [0.006, 0.012],
                                        "tune_estimators": ["±Z pair", "2 ±Z pairs"], "tune_step_factors": [1.0, 2.0],
                                        "tune_half_lives": [50.0], "own_step_factors": [0.5, 1.0],
                                        "render_gif": False}
