@@ -13,7 +13,7 @@ from peginhole.experiments import gvf_fldvtsp as ex
 from peginhole.learn.dynamics import DynamicsModel
 
 CFG = ex.Config(**ex.Config.QUICK)
-MB = CFG.model_based_kwargs()  # 3 training episodes of 40 steps, warm-up 1 episode, 3 evaluation runs
+MB = CFG.model_based_kwargs()  # 4 training episodes of 26 steps, warm-up 1 episode, 1 evaluation run
 
 
 @pytest.fixture(scope="module")

@@ -160,10 +160,16 @@ class Config(NotebookConfig):
     gps_action_weight: float = bounded(0.1, 1e-4, 100.0)
     """GPS: weight of the scaled action in the quadratic cost (pose weights are 1)"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "train_steps": 150, "test_steps": 60,
-                                       "eval_steps": 60, "fig7_episodes": 2, "chamfers_mm": [1.0],
-                                       "train_episodes": 3, "eval_runs": 2, "max_steps": 40,
-                                       "fig19_runs": 3, "mb_warmup_episodes": 1, "gps_samples": 1,
+    # quick: a pipeline check, not a measurement. train_steps 60 gives each training record a second
+    # episode (Fig. 7's spread); train_episodes * max_steps = 104 > SB3's learning_starts (100), so the
+    # typical agents and Dyna/BE-DDPG (episodes to the cap) make gradient updates; the 26-step cap leaves
+    # room for successes (the expert at 0.5 x Table I needs about 20 steps); gps_samples divides
+    # train_episodes (two GPS iterations); physics_dt 0.002 (part 2's step) halves part 1's simulator
+    # cost; no GIF (its writer has a unit test)
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 2, "train_steps": 60, "test_steps": 10, "eval_steps": 10,
+                                       "fig7_episodes": 2, "chamfers_mm": [1.0], "physics_dt": 0.002,
+                                       "train_episodes": 4, "eval_runs": 1, "max_steps": 26, "fig19_runs": 1,
+                                       "mb_warmup_episodes": 1, "gps_samples": 2,
                                        "render_gif": False}
 
     def check(self) -> None:
