@@ -9,8 +9,8 @@
   directory) errors at its teardown with the names; what a wider-scoped fixture leaves is reported
   at the end of the session. Dask's scratch space (every ``LocalCluster`` makes one, whatever its
   ``local_directory``) has a folder of its own beside it.
-- ``quick_build``: the one quick reproduce of the whole collection of a test session (see
-  :func:`quick_build`).
+- ``quick_build``: the one quick reproduce of the whole collection of a test session, in two parts
+  that the two test workers build at the same time (see :func:`_quick_part`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from pathlib import Path
 
 import pytest
 
-from support.quick_runs import QuickBuild, digest, reproduce_quick
+from support.quick_runs import QUICK_PARTS, QuickBuild, QuickCollection, digest, reproduce_quick
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 # One BLAS/OpenMP thread per process (set before numpy loads; inherited by the notebook kernels): the
@@ -36,8 +36,8 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 
 def pytest_collection_modifyitems(items):
-    """The quick runs of the notebooks first: they are the longest chain of the session (one
-    xdist worker runs them in turn while the other takes the rest)."""
+    """The quick runs of the notebooks first: they are the longest chains of the session (each
+    xdist worker starts with one part of the quick build, then takes the rest)."""
     items.sort(key=lambda item: item.get_closest_marker("notebooks") is None)
 
 
@@ -94,9 +94,9 @@ def _changed(before: dict[str, str], after: dict[str, str]) -> tuple[str, ...]:
     return tuple(sorted(k for k in before.keys() | after.keys() if before.get(k) != after.get(k)))
 
 
-@pytest.fixture(scope="session")
-def quick_build(tmp_path_factory) -> QuickBuild:
-    """The whole collection at its quick budgets, run once per test session.
+def _quick_part(tmp_path_factory, part: str) -> QuickBuild:
+    """Part ``part`` of the collection (:data:`QUICK_PARTS`) at its quick budgets, run once per test
+    session.
 
     Under xdist every worker has its own session, so the build lives in the run's shared
     ``basetemp`` behind a file lock: whichever worker needs it first builds it, any other reads
@@ -105,12 +105,12 @@ def quick_build(tmp_path_factory) -> QuickBuild:
     root = tmp_path_factory.getbasetemp()
     if os.environ.get("PYTEST_XDIST_WORKER"):
         root = root.parent  # the controller's basetemp, shared by this run's workers
-    build, outcome = root / "quick_build", root / "quick_build.json"
-    with open(root / "quick_build.lock", "w") as lock:
+    build, outcome = root / f"quick_build_{part}", root / f"quick_build_{part}.json"
+    with open(root / f"quick_build_{part}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not outcome.exists():
             committed, results = _repository_state()
-            run = reproduce_quick(build)
+            run = reproduce_quick(build, "--only", *QUICK_PARTS[part])
             committed_after, results_after = _repository_state()
             outcome.write_text(json.dumps({
                 "returncode": run.returncode, "output": run.output, "temp_left": run.temp_left,
@@ -121,3 +121,22 @@ def quick_build(tmp_path_factory) -> QuickBuild:
                        tuple(done["committed_changed"]), tuple(done["results_changed"]))
     assert quick.returncode == 0, quick.output
     return quick
+
+
+@pytest.fixture(scope="session")
+def quick_part_a(tmp_path_factory) -> QuickBuild:
+    """Notebooks 00 and 03 at their quick budgets (:func:`_quick_part`)."""
+    return _quick_part(tmp_path_factory, "a")
+
+
+@pytest.fixture(scope="session")
+def quick_part_b(tmp_path_factory) -> QuickBuild:
+    """Notebooks 01, 02 and 04 at their quick budgets (:func:`_quick_part`)."""
+    return _quick_part(tmp_path_factory, "b")
+
+
+@pytest.fixture(scope="session")
+def quick_build(quick_part_a, quick_part_b) -> QuickCollection:
+    """The whole collection at its quick budgets: the two parts, built by whichever workers need
+    them first (tests/test_notebooks.py starts one on each worker)."""
+    return QuickCollection((quick_part_a, quick_part_b))

@@ -1,6 +1,7 @@
 """The Dask backend: addresses checked at the boundary in one line, the environment variable
 picked up by the runner and by Run, seeds mapped on a cluster in order, and a quick notebook run
-on a two-worker LocalCluster giving byte-identical claims to the session's local quick build."""
+on a two-worker LocalCluster giving byte-identical claims to the session's local quick build (the
+part of it with that notebook)."""
 
 import json
 import os
@@ -99,15 +100,14 @@ def test_a_task_waiting_for_its_seeds_does_not_hold_the_only_worker_thread(tmp_p
         assert task.result(timeout=60) == [0, 2, 4]  # without secede: a timeout (one thread, taken)
 
 
-CLUSTER_NOTEBOOK, SEED_TASK = "00", "rcc_episode"
-"""the notebook run again on the cluster (the shortest quick run, README, and a pybullet one) and a
-function its seeds run"""
-"""the notebook run on the cluster, and the name of the function its seeds run"""
+CLUSTER_NOTEBOOK, SEED_TASK = "04", "train_and_evaluate_seed"
+"""the notebook run again on the cluster (the shortest quick run, README) and a function its seeds
+run"""
 
 
 @pytest.mark.notebooks
-@pytest.mark.xdist_group("notebooks")
-def test_a_quick_notebook_on_a_two_worker_cluster_gives_the_claims_of_the_local_build(quick_build, tmp_path):
+@pytest.mark.xdist_group("notebooks_b")
+def test_a_quick_notebook_on_a_two_worker_cluster_gives_the_claims_of_the_local_build(quick_part_b, tmp_path):
     """The notebook and its seeds run as tasks on two worker processes (one thread each, so the seeds
     are spread over both); its claims are byte-identical to the session's local build, where the seeds
     ran one after another in the notebook's own process. This is also the test that the same
@@ -122,6 +122,6 @@ def test_a_quick_notebook_on_a_two_worker_cluster_gives_the_claims_of_the_local_
     assert "on the Dask cluster at" in run.output
     assert {"execute", SEED_TASK} <= ran, ran  # the notebook (_execute) and its seeds ran there
     assert not run.temp_left, run.temp_left
-    first = quick_build.claims_of(CLUSTER_NOTEBOOK)
+    first = quick_part_b.claims_of(CLUSTER_NOTEBOOK)
     assert json.loads(first)["claims"], f"notebook {CLUSTER_NOTEBOOK} recorded nothing to compare"
     assert run.claims_of(CLUSTER_NOTEBOOK) == first

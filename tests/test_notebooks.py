@@ -1,7 +1,8 @@
 """Quick papermill runs of every notebook, from the session's one quick build of the collection
-(``quick_build`` in tests/conftest.py): no cell may raise, every claim is recorded, a quick run
-writes only into its build directory. That the same parameters and seeds give byte-identical claims
-is tested by running one notebook again on a Dask cluster (tests/test_cluster.py)."""
+(``quick_build`` in tests/conftest.py, in two parts that the two test workers build at the same
+time): no cell may raise, every claim is recorded, a quick run writes only into its build
+directory. That the same parameters and seeds give byte-identical claims is tested by running one
+notebook again on a Dask cluster (tests/test_cluster.py)."""
 
 import math
 
@@ -10,22 +11,37 @@ import pytest
 
 from peginhole.ledger import VERDICTS, load_claims
 from peginhole.runner import discover
+from support.quick_runs import QUICK_PARTS
 
 pytestmark = [pytest.mark.notebooks, pytest.mark.xdist_group("notebooks")]
+PARTS = [pytest.param("a", marks=pytest.mark.xdist_group("notebooks")),
+         pytest.param("b", marks=pytest.mark.xdist_group("notebooks_b"))]
+"""the quick build's parts, each in the xdist group that builds it (part b's group also holds the
+cluster rerun of one of its notebooks)"""
 
 
-def test_the_quick_build_tests_share_one_xdist_worker(request):
-    """Under ``pytest -n N --dist loadgroup`` (``make test``) every test of this group runs on one
-    worker, so the other workers take the rest of the suite while the quick build runs; a group that
-    xdist does not honour (pytest-xdist 3.8 under pytest 9) leaves them all waiting for it."""
+@pytest.mark.parametrize("part", PARTS)
+def test_each_part_of_the_quick_build_has_its_own_xdist_worker(part, request):
+    """Under ``pytest -n N --dist loadgroup`` (``make test``) each part's tests run on one worker, in
+    a group of their own, so two workers build the two parts at once; a group that xdist does not
+    honour (pytest-xdist 3.8 under pytest 9) leaves the parts in one chain."""
     if not getattr(request.config.option, "loadgroup", False):  # set on the workers of --dist loadgroup
         pytest.skip("not run with --dist loadgroup")
-    assert request.node.nodeid.endswith("@notebooks"), request.node.nodeid
+    group = "notebooks" if part == "a" else "notebooks_b"
+    assert request.node.nodeid.endswith(f"@{group}"), request.node.nodeid
 
 
-def test_every_notebook_ran_without_an_error_output(quick_build):
-    for path in discover().values():
-        nb = nbformat.read(quick_build.build / "notebooks" / path.name, as_version=4)
+def test_the_parts_of_the_quick_build_are_the_collection():
+    keys = [k for part in QUICK_PARTS.values() for k in part]
+    assert sorted(keys) == sorted(discover()), QUICK_PARTS
+
+
+@pytest.mark.parametrize("part", PARTS)
+def test_every_notebook_ran_without_an_error_output(part, request):
+    build = request.getfixturevalue(f"quick_part_{part}")
+    for key in QUICK_PARTS[part]:
+        path = discover()[key]
+        nb = nbformat.read(build.build / "notebooks" / path.name, as_version=4)
         errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
                   if o.get("output_type") == "error"]
         assert not errors, f"{path.name}: {errors[0]['ename']}: {errors[0]['evalue']}"
@@ -65,9 +81,9 @@ def test_recorded_claims_are_well_formed(quick_build):
             assert [len(a) for a in entry["arms"].values()] == [entry["n"]] * 2, cid
         flat = [v for row in entry["values"] for v in (row if isinstance(row, list) else [row])]
         assert all(math.isfinite(v) for v in flat), cid
-    report = (quick_build.build / "results" / "REPORT.md").read_text()
-    for paper in ("p1", "p2", "p3", "w"):
-        assert f"## {paper}:" in report
+    for report in quick_build.reports:
+        for paper in ("p1", "p2", "p3", "w"):
+            assert f"## {paper}:" in report
 
 
 def test_notebook_03_records_every_claim_of_its_part_1(quick_build):

@@ -38,11 +38,15 @@ class QuickRun:
 
     def claims_of(self, key: str) -> str:
         """Notebook ``key``'s claim entries and run parameters in ``claims.json``, as canonical JSON."""
-        merged = self.claims
-        stems = [stem for stem in merged["runs"] if stem.startswith(key)]
-        return json.dumps({"runs": {s: merged["runs"][s] for s in stems},
-                           "claims": {c: e for c, e in merged["claims"].items() if e["notebook"] == key}},
-                          sort_keys=True)
+        return claims_of(self.claims, key)
+
+
+def claims_of(merged: dict, key: str) -> str:
+    """Notebook ``key``'s claim entries and run parameters in a ``claims.json``, as canonical JSON."""
+    stems = [stem for stem in merged["runs"] if stem.startswith(key)]
+    return json.dumps({"runs": {s: merged["runs"][s] for s in stems},
+                       "claims": {c: e for c, e in merged["claims"].items() if e["notebook"] == key}},
+                      sort_keys=True)
 
 
 def reproduce_quick(build: Path, *args: str, timeout: float = 1800) -> QuickRun:
@@ -70,3 +74,55 @@ class QuickBuild(QuickRun):
     """committed notebooks whose bytes the run changed"""
     results_changed: tuple[str, ...] = ()
     """files under results/ the run added, removed or changed"""
+
+
+QUICK_PARTS = {"a": ("00", "03"), "b": ("01", "02", "04")}
+"""The session's quick build in two parts of about equal cost (measured 2026-12-24 inside a make
+test run: 00 3.5 min, 03 3 min; 01 1.7 min, 02 2.5 min, 04 1.5 min), each built by the first test
+worker that needs it, so that the two workers build them at the same time; part b's worker then
+reruns notebook 04 on a Dask cluster (tests/test_cluster.py)."""
+
+
+@dataclass(frozen=True)
+class QuickCollection:
+    """The whole collection at its quick budgets, from the parts of :data:`QUICK_PARTS`."""
+
+    parts: tuple[QuickBuild, ...]
+
+    def notebook(self, name: str) -> Path:
+        """The executed notebook ``name`` (e.g. ``00_sim_validation.ipynb``), from its part."""
+        found = [p.build / "notebooks" / name for p in self.parts if (p.build / "notebooks" / name).exists()]
+        assert len(found) == 1, f"{name}: executed in {len(found)} parts of the quick build"
+        return found[0]
+
+    @property
+    def claims(self) -> dict:
+        """``claims.json`` of the whole collection: each claim from the part that ran its notebook."""
+        merged: dict = {"runs": {}, "claims": {}}
+        for part in self.parts:
+            own = part.claims
+            merged["runs"].update(own["runs"])
+            keys = {stem.split("_")[0] for stem in own["runs"]}
+            for cid, entry in own["claims"].items():
+                if entry["notebook"] in keys or cid not in merged["claims"]:
+                    merged["claims"][cid] = entry
+        return merged
+
+    def claims_of(self, key: str) -> str:
+        return claims_of(self.claims, key)
+
+    @property
+    def reports(self) -> list[str]:
+        return [(p.build / "results" / "REPORT.md").read_text() for p in self.parts]
+
+    @property
+    def committed_changed(self) -> tuple[str, ...]:
+        return tuple(sorted({f for p in self.parts for f in p.committed_changed}))
+
+    @property
+    def results_changed(self) -> tuple[str, ...]:
+        return tuple(sorted({f for p in self.parts for f in p.results_changed}))
+
+    @property
+    def temp_left(self) -> tuple[str, ...]:
+        return tuple(sorted({f for p in self.parts for f in p.temp_left}))
