@@ -13,9 +13,11 @@ from peginhole.ledger import VERDICTS, load_claims
 from peginhole.runner import discover
 from support.quick_runs import QUICK_PARTS
 
-pytestmark = [pytest.mark.notebooks, pytest.mark.xdist_group("notebooks")]
-PARTS = [pytest.param("a", marks=pytest.mark.xdist_group("notebooks")),
-         pytest.param("b", marks=pytest.mark.xdist_group("notebooks_b"))]
+pytestmark = pytest.mark.notebooks
+GROUP_A = pytest.mark.xdist_group("notebooks")
+"""part a's xdist group, and the group of every test of the whole collection (a test with two
+xdist_group marks joins their names into a third group)"""
+PARTS = [pytest.param("a", marks=GROUP_A), pytest.param("b", marks=pytest.mark.xdist_group("notebooks_b"))]
 """the quick build's parts, each in the xdist group that builds it (part b's group also holds the
 cluster rerun of one of its notebooks)"""
 
@@ -31,6 +33,7 @@ def test_each_part_of_the_quick_build_has_its_own_xdist_worker(part, request):
     assert request.node.nodeid.endswith(f"@{group}"), request.node.nodeid
 
 
+@GROUP_A
 def test_the_parts_of_the_quick_build_are_the_collection():
     keys = [k for part in QUICK_PARTS.values() for k in part]
     assert sorted(keys) == sorted(discover()), QUICK_PARTS
@@ -49,6 +52,7 @@ def test_every_notebook_ran_without_an_error_output(part, request):
         assert any("injected-parameters" in c.metadata.get("tags", []) for c in nb.cells)
 
 
+@GROUP_A
 def test_a_quick_run_writes_only_into_its_build_directory(quick_build):
     assert not quick_build.committed_changed, f"a quick run changed committed notebooks: {quick_build.committed_changed}"
     assert not quick_build.results_changed, f"a quick run wrote into results/: {quick_build.results_changed}"
@@ -56,6 +60,7 @@ def test_a_quick_run_writes_only_into_its_build_directory(quick_build):
         f"a quick run left files in the system temporary directory: {quick_build.temp_left}"
 
 
+@GROUP_A
 def test_every_claim_is_recorded_by_the_quick_budgets(quick_build):
     """The quick budgets are the smallest that still reach every claim: each has a measurement."""
     merged = quick_build.claims
@@ -64,6 +69,7 @@ def test_every_claim_is_recorded_by_the_quick_budgets(quick_build):
     assert not missing, f"{len(missing)} claims not recorded by the quick run, e.g. {missing[:5]}"
 
 
+@GROUP_A
 def test_recorded_claims_are_well_formed(quick_build):
     merged = quick_build.claims
     assert set(merged["runs"]) == {p.stem for p in discover().values()}
@@ -86,6 +92,7 @@ def test_recorded_claims_are_well_formed(quick_build):
             assert f"## {paper}:" in report
 
 
+@GROUP_A
 def test_notebook_03_records_every_claim_of_its_part_1(quick_build):
     """Figs. 7-10 and Section IV-B's time scale: each claim has a measurement from the quick run."""
     merged = quick_build.claims
@@ -96,6 +103,7 @@ def test_notebook_03_records_every_claim_of_its_part_1(quick_build):
         assert merged["claims"][cid]["n"] >= 2, cid  # the quick budget runs two seeds
 
 
+@GROUP_A
 def test_notebook_04_records_every_table_claim_under_both_contact_models(quick_build):
     """Tables II-IV: every claim has a measurement from the quick run for the paper's penalty
     contact (p3.table*) and for the impulse contact (p3.impulse.table*)."""
@@ -106,6 +114,7 @@ def test_notebook_04_records_every_table_claim_under_both_contact_models(quick_b
         assert merged["claims"][cid]["n"] >= 2, cid  # the quick budget runs two seeds
 
 
+@GROUP_A
 def test_notebook_03_records_every_claim_of_figs_11_to_18(quick_build):
     """Part 2: every claim of Figs. 11-18 has a measurement from the quick run, both arms of each
     paired claim per seed, and the measured quantities are within their ranges."""
@@ -122,6 +131,7 @@ def test_notebook_03_records_every_claim_of_figs_11_to_18(quick_build):
             assert all(1 <= v <= 200 for arm in entry["arms"].values() for v in arm), cid
 
 
+@GROUP_A
 def test_notebook_03_records_every_claim_of_fig_19(quick_build):
     """Part 3: the fastest-of-five claim and one paired claim per baseline, with every seed's
     assembly times within the cap."""
