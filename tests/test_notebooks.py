@@ -29,7 +29,7 @@ def test_each_part_of_the_quick_build_has_its_own_xdist_worker(part, request):
     honour (pytest-xdist 3.8 under pytest 9) leaves the parts in one chain."""
     if not getattr(request.config.option, "loadgroup", False):  # set on the workers of --dist loadgroup
         pytest.skip("not run with --dist loadgroup")
-    group = "notebooks" if part == "a" else "notebooks_b"
+    group = request.node.get_closest_marker("xdist_group").args[0]  # the one its PARTS entry gives it
     assert request.node.nodeid.endswith(f"@{group}"), request.node.nodeid
 
 

@@ -34,20 +34,13 @@ BOOTSTRAP_SEED = 0
 """fixed generator seed of the trend bootstrap (same values -> same interval)"""
 
 
-def _t_quantile(q: float, df: int) -> float:
-    """Student-t quantile, ``scipy.stats.t.ppf(q, df)``. scipy.stats is imported here, on the first
-    interval, not with this module: it costs about 2 s of CPU per process, and most processes that
-    import the ledger (the runner's commands, a job's workers) never compute an interval."""
+def _scipy_stats():
+    """:mod:`scipy.stats`, imported on the first interval, not with this module: it costs about 2 s
+    of CPU per process, and most processes that import the ledger (the runner's commands, a job's
+    workers) never compute an interval."""
     from scipy import stats as sp_stats
 
-    return sp_stats.t.ppf(q, df)
-
-
-def _sem(values: np.ndarray, axis: int | None = None) -> np.ndarray | float:
-    """Standard error of the mean, ``scipy.stats.sem`` (ddof = 1)."""
-    from scipy import stats as sp_stats
-
-    return sp_stats.sem(values, axis=axis)
+    return sp_stats
 
 
 class StatsError(ValueError):
@@ -97,7 +90,8 @@ def t_interval(values: Sequence[float] | np.ndarray, confidence: float = CONFIDE
     mean = float(v.mean())
     if v.size < 2:
         return Interval(mean, None, 1)
-    half = float(_t_quantile(0.5 + confidence / 2, v.size - 1) * _sem(v))
+    sp = _scipy_stats()
+    half = float(sp.t.ppf(0.5 + confidence / 2, v.size - 1) * sp.sem(v))
     return Interval(mean, half, int(v.size))
 
 
@@ -113,7 +107,8 @@ def mean_halfwidth(curves: Sequence[Sequence[float]] | np.ndarray, axis: int = 0
     mean = c.mean(axis=axis)
     if n < 2:
         return mean, np.full_like(mean, np.nan)
-    return mean, _t_quantile(0.5 + confidence / 2, n - 1) * _sem(c, axis=axis)
+    sp = _scipy_stats()
+    return mean, sp.t.ppf(0.5 + confidence / 2, n - 1) * sp.sem(c, axis=axis)
 
 
 def blocked_kendall_tau(matrix: Sequence[Sequence[float]], conditions: Sequence[float]) -> float:
@@ -167,7 +162,7 @@ def trend_statistic(matrix: Sequence[Sequence[float]], conditions: Sequence[floa
         pick = np.concatenate([rows[k] for k in rng.integers(0, ids.size, ids.size)])
         boot[r] = blocked_kendall_tau(m[pick], conditions)
     n = ids.size
-    half = float(_t_quantile(0.5 + CONFIDENCE / 2, n - 1) * math.sqrt(n / (n - 1)) * boot.std(ddof=1))
+    half = float(_scipy_stats().t.ppf(0.5 + CONFIDENCE / 2, n - 1) * math.sqrt(n / (n - 1)) * boot.std(ddof=1))
     return Interval(tau, half, int(n))
 
 

@@ -77,10 +77,10 @@ class QuickBuild(QuickRun):
 
 
 QUICK_PARTS = {"a": ("00", "03"), "b": ("01", "02", "04")}
-"""The session's quick build in two parts of about equal cost (measured 2026-12-24 inside a make
-test run: 00 3.5 min, 03 3 min; 01 1.7 min, 02 2.5 min, 04 1.5 min), each built by the first test
-worker that needs it, so that the two workers build them at the same time; part b's worker then
-reruns notebook 04 on a Dask cluster (tests/test_cluster.py)."""
+"""The session's quick build in two parts of about equal cost (each notebook's quick time inside
+make test is in the README), each built by the first test worker that needs it, so that the two
+workers build them at the same time; part b's worker then reruns notebook 04 on a Dask cluster
+(tests/test_cluster.py)."""
 
 
 @dataclass(frozen=True)
@@ -88,12 +88,6 @@ class QuickCollection:
     """The whole collection at its quick budgets, from the parts of :data:`QUICK_PARTS`."""
 
     parts: tuple[QuickBuild, ...]
-
-    def notebook(self, name: str) -> Path:
-        """The executed notebook ``name`` (e.g. ``00_sim_validation.ipynb``), from its part."""
-        found = [p.build / "notebooks" / name for p in self.parts if (p.build / "notebooks" / name).exists()]
-        assert len(found) == 1, f"{name}: executed in {len(found)} parts of the quick build"
-        return found[0]
 
     @property
     def claims(self) -> dict:
@@ -108,21 +102,21 @@ class QuickCollection:
                     merged["claims"][cid] = entry
         return merged
 
-    def claims_of(self, key: str) -> str:
-        return claims_of(self.claims, key)
-
     @property
     def reports(self) -> list[str]:
         return [(p.build / "results" / "REPORT.md").read_text() for p in self.parts]
 
+    def _union(self, name: str) -> tuple[str, ...]:
+        return tuple(sorted({f for p in self.parts for f in getattr(p, name)}))
+
     @property
     def committed_changed(self) -> tuple[str, ...]:
-        return tuple(sorted({f for p in self.parts for f in p.committed_changed}))
+        return self._union("committed_changed")
 
     @property
     def results_changed(self) -> tuple[str, ...]:
-        return tuple(sorted({f for p in self.parts for f in p.results_changed}))
+        return self._union("results_changed")
 
     @property
     def temp_left(self) -> tuple[str, ...]:
-        return tuple(sorted({f for p in self.parts for f in p.temp_left}))
+        return self._union("temp_left")
