@@ -12,9 +12,17 @@ LAB    := $(VENV)/.lab-installed
 
 venv: $(STAMP)
 
+# uv installs environment.txt: on this 2-core machine 19 s with nothing cached, where pip took 197 s
+# (183 s of CPU unpacking and byte-compiling, with its cache full). uv does not read pip's settings, so
+# the machine's own wheel folders (pip's find-links, where the CPU build of torch may lie) are passed on.
+UV_VERSION  := 0.13.15
+FIND_LINKS  := $(or $(PIP_FIND_LINKS),$(shell $(PYTHON) -m pip config get global.find-links 2>/dev/null))
+UV_INSTALL   = $(VENV)/bin/uv pip install --quiet --python $(PY) $(foreach d,$(FIND_LINKS),--find-links $(d))
+
 $(STAMP): environment.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet -r environment.txt
+	$(PY) -m pip install --quiet uv==$(UV_VERSION)
+	$(UV_INSTALL) -r environment.txt
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	TMPDIR=$(abspath $(VENV)) $(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null  # its scratch folder stays in .venv
 	touch $(STAMP)
@@ -29,7 +37,7 @@ test: venv
 	$(PY) -m pytest -n 2 --dist loadgroup
 
 $(LAB): $(STAMP) environment-lab.txt
-	$(PY) -m pip install --quiet -r environment-lab.txt
+	$(UV_INSTALL) -r environment-lab.txt
 	touch $(LAB)
 
 lab: $(LAB)
