@@ -12,12 +12,16 @@ LAB    := $(VENV)/.lab-installed
 
 venv: $(STAMP)
 
-# uv installs environment.txt: on this 2-core machine 19 s with nothing cached, where pip took 197 s
-# (183 s of CPU unpacking and byte-compiling, with its cache full). uv does not read pip's settings, so
-# the machine's own wheel folders (pip's find-links, where the CPU build of torch may lie) are passed on.
+# uv installs environment.txt: on this 2-core machine 73 s with nothing cached, where pip took 197 s
+# (183 s of CPU, with its cache full). Both byte-compile every module at install (uv on every core):
+# where PYTHONDONTWRITEBYTECODE is set, as on this machine, nothing is compiled later, and without it
+# each process would compile torch, scipy and the rest again (the suite took 8 min longer). uv does not
+# read pip's settings, so the machine's wheel folders (pip's find-links, where the CPU build of torch
+# may lie) are passed on.
 UV_VERSION  := 0.13.15
 FIND_LINKS  := $(or $(PIP_FIND_LINKS),$(shell $(PYTHON) -m pip config get global.find-links 2>/dev/null))
-UV_INSTALL   = $(VENV)/bin/uv pip install --quiet --python $(PY) $(foreach d,$(FIND_LINKS),--find-links $(d))
+UV_INSTALL   = $(VENV)/bin/uv pip install --quiet --compile-bytecode --python $(PY) \
+               $(foreach d,$(FIND_LINKS),--find-links $(d))
 
 $(STAMP): environment.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
