@@ -26,7 +26,7 @@ NEUTRAL = {"axes", "config", "seeding", "paths", "progress", "cluster", "stats",
 ALLOWED = {
     "sim": set(),
     "learn": set(),
-    "control": {"sim", "learn", "envs"},
+    "control": {"sim", "learn"},  # the caller passes the scene (e.g. envs.insert.search_env)
     "envs": {"sim", "control"},  # rendering is sim.planar_render (PIL): an env never loads the plotting stack
     "plotting": {"sim", "learn", "control", "ledger"},  # ledger: the papers' numbers beside ours
     "experiments": {"sim", "learn", "control", "envs", "plotting", "run", "ledger", "__init__"},  # __init__ registers the envs
@@ -159,6 +159,10 @@ def write(root: Path, files: dict[str, str]) -> Path:
      "axes may not import sim"),
     ({"tasks/__init__.py": "", "tasks/a.py": "from peginhole import axes\n", "axes.py": ""},
      "no dependency rule"),
+    ({"control/__init__.py": "", "control/a.py": "def f():\n    from peginhole.envs import insert\n",
+      "envs/__init__.py": "", "envs/insert.py": ""}, "control may not import envs"),
+    ({"envs/__init__.py": "", "envs/a.py": "from peginhole.plotting import planar\n",
+      "plotting/__init__.py": "", "plotting/planar.py": ""}, "envs may not import plotting"),
 ])
 def test_each_rule_catches_its_violation(tmp_path, files, expected):
     bad = violations(scan(write(tmp_path, files)))
@@ -193,3 +197,53 @@ def test_the_line_rule_catches_a_long_module(tmp_path):
     (tmp_path / "short.py").write_text("x = 1\n" * MAX_LINES)
     (tmp_path / "long.py").write_text("x = 1\n" * (MAX_LINES + 1))
     assert {k for k, n in line_counts(tmp_path).items() if n > MAX_LINES} == {"long.py"}
+
+
+# ----------------------------------------------------------------------------- notebook imports
+def alias_violations(cells: list[str]) -> list[str]:
+    """The imports of package modules in notebook code cells that break the alias convention of
+    docs/README.md: the experiment module as ``exp``, a plotting module as ``plots`` or
+    ``<module>_plots``, every other package name under its own name."""
+    bad = []
+    for src in cells:
+        code = "\n".join("" if line.lstrip().startswith(("%", "!")) else line for line in src.splitlines())
+        for node in ast.walk(ast.parse(code)):
+            if isinstance(node, ast.Import):
+                bad += [f"import {a.name} as {a.asname}" for a in node.names
+                        if a.asname and a.name.startswith("peginhole")]
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("peginhole"):
+                for a in node.names:
+                    if not a.asname:
+                        continue
+                    if node.module == "peginhole.experiments":
+                        ok = a.asname == "exp"
+                    elif node.module == "peginhole.plotting":
+                        ok = a.asname in ("plots", f"{a.name}_plots")
+                    else:
+                        ok = False
+                    if not ok:
+                        bad.append(f"from {node.module} import {a.name} as {a.asname}")
+    return bad
+
+
+def test_every_notebook_imports_the_package_by_the_alias_convention():
+    import nbformat
+
+    bad = {}
+    for nb_path in sorted(paths.NOTEBOOKS_DIR.glob("*.ipynb")):
+        cells = [c.source for c in nbformat.read(nb_path, as_version=4).cells if c.cell_type == "code"]
+        if found := alias_violations(cells):
+            bad[nb_path.name] = found
+    assert not bad, f"aliases outside the convention (docs/README.md): {bad}"
+
+
+def test_the_alias_rule_catches_each_kind_of_violation():
+    assert alias_violations(["%matplotlib inline\nfrom peginhole.experiments import search_mlp as exp\n"
+                             "from peginhole.plotting import gvf as plots, mean_ci\n"
+                             "from peginhole.plotting import fldvtsp as fldvtsp_plots\n"
+                             "from peginhole.learn import direction_mlp\nimport numpy as np"]) == []
+    assert alias_violations(["from peginhole.experiments import search_mlp as sm",
+                             "from peginhole.plotting import gvf as plots2",
+                             "from peginhole.learn import direction_mlp as dm\nimport peginhole.stats as st"]) == [
+        "from peginhole.experiments import search_mlp as sm", "from peginhole.plotting import gvf as plots2",
+        "from peginhole.learn import direction_mlp as dm", "import peginhole.stats as st"]

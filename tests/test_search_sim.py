@@ -10,6 +10,7 @@ import pytest
 from peginhole.config import ParameterError
 from peginhole.control import collection, map_probe, search
 from peginhole.control import force_loop as fl
+from peginhole.envs.insert import search_env
 from peginhole.experiments import search_mlp as sm
 from peginhole.learn import direction_mlp as dm
 
@@ -19,7 +20,7 @@ QUADRANTS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
 
 @pytest.fixture(scope="module")
 def quiet_env():
-    env = fl.make_env(ft_noise=False)
+    env = search_env(ft_noise=False)
     yield env
     env.close()
 
@@ -65,7 +66,8 @@ def test_mean_moment_signs_over_each_quadrant_point_towards_the_hole():
     test short; the notebook's grid is 0.2 mm) minus the points where the peg lies fully inside
     the hole, the mean moment about the tip in each open quadrant has the signs of a support on
     the far side from the hole: Mx ~ +Py, My ~ -Px."""
-    out = collection.collect_dataset(0, 10 * MM, 2 * MM, fl.PressSettings(), {"ft_noise": False}, progress=False)
+    out = collection.collect_dataset(0, 10 * MM, 2 * MM, fl.PressSettings(), search_env, {"ft_noise": False},
+                                     progress=False)
     ds = out["dataset"]
     inside = np.hypot(ds.column("Px"), ds.column("Py")) <= 0.5 * 1.0 * MM  # peg within the 1 mm clearance
     rows = sm.quadrant_moment_table(ds.subset(np.flatnonzero(~inside)))
@@ -96,6 +98,11 @@ def test_peg_over_the_hole_falls_and_counts_as_a_drop(quiet_env):
     assert -loop.tip_z > 3 * MM
 
 
+def test_a_collection_without_a_scene_builder_is_a_one_line_error():
+    with pytest.raises(ParameterError, match="scene = {'ft_noise': False} must be a function"):
+        collection.collect_dataset(0, 1 * MM, 1 * MM, fl.PressSettings(), {"ft_noise": False}, {}, progress=False)
+
+
 def test_bad_probe_mode_is_a_one_line_error(quiet_env):
     with pytest.raises(ParameterError, match="mode"):
         search.SimProbe(fl.ForceLoop(quiet_env), seed=0, mode="hover")
@@ -120,12 +127,13 @@ def test_quick_run_learns_above_chance_and_finds_the_hole_from_every_quadrant():
     """A quick run: a coarse grid with the sensor noise on trains an MLP clearly
     above chance on four balanced classes, and the MLP-guided search in the simulator drops
     the peg into the hole from at least one of two starts in each quadrant."""
-    out = collection.collect_dataset(3, 3 * MM, 0.5 * MM, fl.PressSettings(), {"ft_noise": True}, progress=False)
+    out = collection.collect_dataset(3, 3 * MM, 0.5 * MM, fl.PressSettings(), search_env, {"ft_noise": True},
+                                     progress=False)
     ds = out["dataset"]
     assert out["settled"].mean() > 0.9
     model = sm.train_seed(0, ds)
     assert dm.evaluate(model, ds).accuracy > 0.4
-    env = fl.make_env(ft_noise=True)
+    env = search_env(ft_noise=True)
     try:
         for q in QUADRANTS:
             ok = False

@@ -4,7 +4,8 @@
 driving across it), the force loop (:class:`peginhole.control.force_loop.ForceLoop`) presses
 until the force has settled, and the sensor wrench (noise model on) is recorded; rows of the
 grid run in parallel processes and every point has its own seed (:func:`point_seed`), so the
-result does not depend on how the grid was split.
+result does not depend on how the grid was split. The scene comes from the caller (``scene``, e.g.
+:func:`peginhole.envs.insert.search_env`): the control layer builds no environment of its own.
 
 Units: SI (m, N, N m).
 """
@@ -12,10 +13,12 @@ Units: SI (m, N, N m).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
-from peginhole.control.force_loop import MM, ForceLoop, PressSettings, make_env
+from peginhole.config import ParameterError
+from peginhole.control.force_loop import MM, ForceLoop, PressSettings
 from peginhole.learn import direction_mlp as dm
 from peginhole.progress import Progress
 
@@ -26,14 +29,15 @@ def point_seed(seed: int, index: int) -> int:
 
 
 def collect_points(offsets: np.ndarray, indices: np.ndarray, *, seed: int, press: PressSettings,
-                   env_kwargs: dict) -> dict:
-    """Press at each offset [m] (one reset each) and read the settled wrench.
+                   scene: Callable, env_kwargs: dict) -> dict:
+    """Press at each offset [m] (one reset each) in ``scene(**env_kwargs)`` and read the settled
+    wrench.
 
     Returns arrays: ``wrench`` (n, 6) [N, N m], ``position`` (n, 3) [m] (commanded Px, Py;
     measured Pz of the tip relative to the plate top), ``settle_steps`` (n,), ``settled`` (n,),
     ``measured_xy`` (n, 2) [m], ``max_fz`` (n,) [N], ``lever`` (n,) sensor origin to tip [m].
     """
-    env = make_env(**env_kwargs)
+    env = scene(**env_kwargs)
     try:
         loop = ForceLoop(env, press)
         n = len(offsets)
@@ -53,15 +57,16 @@ def collect_points(offsets: np.ndarray, indices: np.ndarray, *, seed: int, press
         env.close()
 
 
-def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSettings, env_kwargs: dict,
-                    n_jobs: int = 1, progress: bool = True) -> dict:
+def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSettings, scene: Callable,
+                    env_kwargs: dict, n_jobs: int = 1, progress: bool = True) -> dict:
     """The data-collection stage of Section III-A-2 over the square grid, rows in parallel.
 
     Args:
         seed: collection seed (sensor noise of every point is derived from it and the point).
         half_range, spacing: the grid [m] (:func:`peginhole.learn.direction_mlp.grid_offsets`).
         press: the force loop.
-        env_kwargs: :func:`make_env` arguments.
+        scene: builds the scene in each process (picklable, e.g.
+            :func:`peginhole.envs.insert.search_env`), called with ``env_kwargs``.
         n_jobs: processes; rows are dealt out in ``4 * n_jobs`` chunks.
 
     Returns a dict with ``dataset`` (:class:`~peginhole.learn.direction_mlp.DirectionDataset`)
@@ -69,6 +74,8 @@ def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSe
     """
     import joblib
 
+    if not callable(scene):
+        raise ParameterError(f"scene = {scene!r} must be a function that builds the scene (envs.insert.search_env)")
     xy = dm.grid_offsets(half_range, spacing)
     n_side = int(round(math.sqrt(len(xy))))
     rows = np.arange(len(xy)).reshape(n_side, n_side)
@@ -77,7 +84,7 @@ def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSe
     n_chunks = max(1, min(n_side, int(n_jobs) * (4 if len(xy) > 1000 else 1)))
     chunks = [c.ravel() for c in np.array_split(rows, n_chunks)]
     job = joblib.delayed(collect_points)
-    calls = [job(xy[c], c, seed=seed, press=press, env_kwargs=env_kwargs) for c in chunks]
+    calls = [job(xy[c], c, seed=seed, press=press, scene=scene, env_kwargs=env_kwargs) for c in chunks]
     bar = Progress(len(xy), f"collect seed {seed}", disable=not progress, mininterval=2.0)
     parts = []
     if n_jobs == 1:

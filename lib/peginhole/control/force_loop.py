@@ -4,8 +4,8 @@
 along z to ``force_target`` by eq. (1) (:class:`peginhole.control.impedance.AdmittanceController`
 inside :class:`peginhole.control.hybrid.HybridForcePositionController`), x/y by position,
 attitude held; a position step only once the force has been inside its band for
-``steady_steps`` periods. :class:`PressSettings` holds its settings and :func:`make_env` builds
-the scene of the searching phase (one peg, the paper's 1 mm clearance).
+``steady_steps`` periods. :class:`PressSettings` holds its settings; the scene of the searching
+phase (one peg, the paper's 1 mm clearance) is :func:`peginhole.envs.insert.search_env`.
 
 Units: SI (m, N, N m, s).
 """
@@ -163,17 +163,3 @@ class ForceLoop:
         """Measured lateral offset of the peg tip from the hole centre [m]."""
         return np.asarray(self.info["offset_mm"], dtype=float) * MM
 
-
-def make_env(*, clearance_mm: float = 1.0, peg_diameter_mm: float = 30.0, ft_noise: bool = True,
-             render: bool = False, sim_spec=None):
-    """The ``Insert-v0`` scene of the search: one peg, the paper's 1 mm clearance, a 40 mm hole.
-
-    The episode cap and the unsafe-force termination of the env are not used here (the force
-    loop keeps its own cap); the reset height is :data:`APPROACH_HEIGHT`. ``sim_spec`` (a
-    :class:`~peginhole.sim.arm3d.SimSpec`) replaces the simulator's default settings, e.g. a
-    rigid plate top for comparison.
-    """
-    from peginhole.envs.insert import InsertEnv
-    return InsertEnv(clearance_mm=clearance_mm, peg_diameter_mm=peg_diameter_mm, ft_noise=ft_noise,
-                     init_height_mm=APPROACH_HEIGHT / MM, terminate_on_unsafe=False, max_steps=10**9,
-                     render_mode="rgb_array" if render else None, sim_spec=sim_spec)

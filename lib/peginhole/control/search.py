@@ -354,7 +354,7 @@ def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings
     the env is left with the peg in the hole and the force loop settled, ready for insertion.
 
     Args:
-        env: an unwrapped ``InsertEnv`` (e.g. from :func:`make_env`); it is reset here.
+        env: an unwrapped ``InsertEnv`` (e.g. from :func:`peginhole.envs.insert.search_env`); it is reset here.
         model: a trained :class:`~peginhole.learn.direction_mlp.DirectionModel` (or any
             callable wrench -> label in 0..3).
         start_offset: ``(2,)`` start error of the peg from the hole centre [m].

@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from peginhole.config import ParameterError, check_number, check_range, fixed_vector
+from peginhole.control.force_loop import APPROACH_HEIGHT, MM
 from peginhole.sim import arm3d
 from peginhole.sim.arm3d import InsertionSim, SimSpec
 from peginhole.sim.rotations import cross, matrix_to_rotvec, rotvec_to_matrix
@@ -285,3 +286,17 @@ class InsertEnv(gym.Env):
             "steps": self._steps,
         }
 
+
+
+def search_env(*, clearance_mm: float = 1.0, peg_diameter_mm: float = 30.0, ft_noise: bool = True,
+               render: bool = False, sim_spec: SimSpec | None = None) -> InsertEnv:
+    """The scene of paper 000's searching phase: one peg, the paper's 1 mm clearance, a 40 mm hole,
+    reset :data:`~peginhole.control.force_loop.APPROACH_HEIGHT` above the plate.
+
+    The episode cap and the unsafe-force termination of the env are not used here (the force
+    loop keeps its own cap). ``sim_spec`` replaces the simulator's default settings, e.g. a rigid
+    plate top for comparison.
+    """
+    return InsertEnv(clearance_mm=clearance_mm, peg_diameter_mm=peg_diameter_mm, ft_noise=ft_noise,
+                     init_height_mm=APPROACH_HEIGHT / MM, terminate_on_unsafe=False, max_steps=10**9,
+                     render_mode="rgb_array" if render else None, sim_spec=sim_spec)

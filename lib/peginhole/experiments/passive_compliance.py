@@ -26,6 +26,7 @@ from peginhole.ledger import paper_value
 from peginhole.seeding import seed_everything
 from peginhole.sim import planar, planar_task
 from peginhole.sim.planar_render import render_arm
+from peginhole.tables import markdown_table
 
 # the paper's numbers, read from the claim ledger (data/paper_claims.yaml): plot annotations
 PAPER_TABLE2 = {s: paper_value(f"p3.table2.success_{s:g}x") for s in (1.0, 2.0, 3.0, 4.0, 8.0)}
@@ -608,18 +609,17 @@ def side_by_side(rates: dict[str, dict[str, dict]], cfg: Config) -> str:
     (``rates[label]``, e.g. a contact model or a learner) mean success with its per-seed spread
     (min-max) and seed count."""
     paper = paper_cells(cfg)
-    models = list(rates)
-    lines = ["| table | cell | paper | " + " | ".join(models) + " |", "|---|---|---|" + "---|" * len(models)]
     names = {"table2": "II", "table3": "III", "table4": "IV"}
+    rows = []
     for t in ("table2", "table3", "table4"):
         for key, p in paper[t].items():
-            label = f"{key[1]:g}x, sigma_n {key[0]:g}" if t == "table3" else f"{key:g}x"
-            cells = []
-            for m in models:
-                v = rates[m][t].get(key)
-                cells.append("-" if v is None else f"{v.mean():.2f} ({v.min():.2f}-{v.max():.2f}, n={v.size})")
-            lines.append(f"| {names[t]} | {label} | {'-' if p is None else f'{p:.2f}'} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+            row = {"table": names[t], "cell": f"{key[1]:g}x, sigma_n {key[0]:g}" if t == "table3" else f"{key:g}x",
+                   "paper": "-" if p is None else f"{p:.2f}"}
+            for m, by_table in rates.items():
+                v = by_table[t].get(key)
+                row[m] = "-" if v is None else f"{v.mean():.2f} ({v.min():.2f}-{v.max():.2f}, n={v.size})"
+            rows.append(row)
+    return markdown_table(rows)
 
 
 # ---------------------------------------------------------------- the learner's readings

@@ -4,8 +4,8 @@ functions its cells call.
 Mechanisms live elsewhere:
 
 - the force loop of Section III-A-1 (:class:`~peginhole.control.force_loop.ForceLoop`, the
-  selection-matrix hybrid controller over eq. (1) driving ``peginhole/Insert-v0``) and the
-  scene (:func:`~peginhole.control.force_loop.make_env`) in :mod:`peginhole.control.force_loop`;
+  selection-matrix hybrid controller over eq. (1) driving ``peginhole/Insert-v0``) in
+  :mod:`peginhole.control.force_loop`, and the scene in :func:`peginhole.envs.insert.search_env`;
 - the data-collection stage of Section III-A-2 in :mod:`peginhole.control.collection`;
 - the labels, dataset and classifier in :mod:`peginhole.learn.direction_mlp`;
 - the search strategies, the search loop, the live simulator probe
@@ -32,12 +32,13 @@ import numpy as np
 
 from peginhole.config import NotebookConfig, ParameterError, bounded
 from peginhole.control.collection import collect_dataset, point_seed
-from peginhole.control.force_loop import MM, ForceLoop, PressSettings, make_env
+from peginhole.control.force_loop import MM, ForceLoop, PressSettings
 from peginhole.control.map_probe import MapProbe, filtered_sensor_noise
 from peginhole.control.search import (
     STRATEGIES, MLPGuided, RandomWalk, SimSearch, Spiral, force_regulated, is_cycling, min_moves, run_search,
     search_hole,
 )
+from peginhole.envs.insert import search_env
 from peginhole.learn import direction_mlp as dm
 from peginhole.progress import progress as with_progress
 
@@ -182,7 +183,7 @@ def train_seed(seed: int, dataset: dm.DirectionDataset) -> dm.DirectionModel:
 def sim_searches(seed: int, model, starts: np.ndarray, *, press: PressSettings, env_kwargs: dict,
                  step: float, max_steps: int, mode: str = "peck", progress: bool = True) -> list[SimSearch]:
     """MLP searches in the 3D simulator from each of ``starts`` [m] (one env, reset per search)."""
-    env = make_env(**env_kwargs)
+    env = search_env(**env_kwargs)
     try:
         return [search_hole(env, model, s, seed=point_seed(seed, 10_000 + i), press=press, step=step,
                             max_steps=max_steps, mode=mode)
@@ -199,11 +200,11 @@ def collect(run, cfg: Config) -> tuple[dict, dict]:
     under ``run.data_path`` as ``.npz`` and ``.csv`` (see :meth:`DirectionDataset.save`)."""
     fn = run.memory.cache(collect_dataset, ignore=["n_jobs", "progress"])
     half = cfg.grid_half_range_mm * MM
-    train = fn(cfg.collection_seed, half, cfg.grid_spacing_mm * MM, cfg.press(), cfg.env_kwargs(),
-               n_jobs=cfg.n_jobs)
+    train = fn(cfg.collection_seed, half, cfg.grid_spacing_mm * MM, cfg.press(), search_env,
+               cfg.env_kwargs(), n_jobs=cfg.n_jobs)
     # the map: the search lattice, noise off (the probe adds the sensor noise at each reading)
     probe_map = fn(cfg.collection_seed + 1, cfg.map_half_range_mm * MM, cfg.search_step_mm * MM, cfg.press(),
-                   {**cfg.env_kwargs(), "ft_noise": False}, n_jobs=cfg.n_jobs)
+                   search_env, {**cfg.env_kwargs(), "ft_noise": False}, n_jobs=cfg.n_jobs)
     for name, part in (("dataset", train), ("map", probe_map)):
         for ext in ("npz", "csv"):
             part["dataset"].save(run.data_path(f"01_search_mlp_{name}.{ext}"))
@@ -318,7 +319,7 @@ def gif_frames(model, start, cfg: Config, *, seed: int = 0) -> tuple[SimSearch, 
     the path and the drop so far (:func:`peginhole.plotting.search.search_gif_frames`)."""
     from peginhole.plotting.search import search_gif_frames
 
-    env = make_env(**cfg.env_kwargs(), render=True)
+    env = search_env(**cfg.env_kwargs(), render=True)
     try:
         res = search_hole(env, model, start, seed=point_seed(seed, 99_999), press=cfg.press(),
                           step=cfg.search_step_mm * MM, max_steps=cfg.max_search_steps, render=True)
@@ -359,7 +360,7 @@ def flat_press_rows(offsets: np.ndarray, *, press: PressSettings, env_kwargs: di
 
     rows = []
     for label, spec in (("rigid", SimSpec(top_stiffness=None)), ("compliant", SimSpec())):
-        env = make_env(**{**env_kwargs, "ft_noise": False}, sim_spec=spec)
+        env = search_env(**{**env_kwargs, "ft_noise": False}, sim_spec=spec)
         try:
             loop = ForceLoop(env, press)
             for off in np.atleast_2d(np.asarray(offsets, float)):
@@ -386,7 +387,7 @@ def servo_stiffness_summary(env_kwargs: dict) -> dict:
     """The joint servo's Cartesian stiffness at a flat press beside the hole (the search scene):
     the z-tilt couplings K_rx,z / K_zz and K_ry,z / K_zz [m], K_zz [N/m] and the tilt
     stiffnesses K_rx,rx, K_ry,ry [N m/rad]."""
-    env = make_env(**{**env_kwargs, "ft_noise": False})
+    env = search_env(**{**env_kwargs, "ft_noise": False})
     try:
         ForceLoop(env).touch_down(np.array([5.0, 5.0]) * MM, seed=0)
         K = env.sim.cartesian_stiffness()
@@ -495,11 +496,11 @@ def trained_model(seed: int = 0, *, quick: bool = False, out_dir: str = "") -> d
 
     Example (the entire process of notebook 02)::
 
-        from peginhole.control.force_loop import make_env
         from peginhole.control.search import search_hole
+        from peginhole.envs.insert import search_env
 
         model = search_mlp.trained_model(0)
-        env = make_env()
+        env = search_env()
         result = search_hole(env, model, np.array([4e-3, -3e-3]), seed=1)
         # result.success -> the peg is in the hole, the force loop settled; insert from here
     """

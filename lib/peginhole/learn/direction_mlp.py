@@ -44,6 +44,7 @@ from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
 from peginhole.config import ParameterError, check_range
 from peginhole.seeding import spawn_seeds
+from peginhole.tables import markdown_table
 
 # ----------------------------------------------------------------------------- label semantics
 UP, DOWN, LEFT, RIGHT = 0, 1, 2, 3
@@ -292,9 +293,9 @@ class DirectionDataset:
                 text = value if kind == "str" else (str(int(value)) if kind == "int" else repr(float(value)))
                 lines.append(f"# meta {kind} {key} = {text}")
             lines.append(",".join(COLUMNS + ("label",)))
-            body = [",".join(f"{v:.17g}" for v in row) + f",{lab}"
-                    for row, lab in zip(self.data, self.labels)]
-            path.write_text("\n".join(lines + body) + "\n")
+            table = np.column_stack([self.data, self.labels])
+            np.savetxt(path, table, fmt=["%.17g"] * len(COLUMNS) + ["%d"], delimiter=",", header="\n".join(lines),
+                       comments="")
         else:
             raise ParameterError(f"path = {str(path)!r} must end in .npz or .csv")
         return path
@@ -319,24 +320,20 @@ class DirectionDataset:
                         value = f[key].item()
                         meta[key[len("meta__"):]] = value
         elif suffix == ".csv":
-            meta = {}
-            header = None
-            rows = []
-            for line in path.read_text().splitlines():
-                if line.startswith("# meta "):
-                    kind, rest = line[len("# meta "):].split(" ", 1)
-                    key, text = rest.split(" = ", 1)
-                    meta[key] = {"str": str, "int": int, "float": float}[kind](text)
-                elif line.startswith("#") or not line.strip():
-                    continue
-                elif header is None:
-                    header = line.split(",")
-                else:
-                    rows.append(line.split(","))
+            meta, header, skip = {}, None, 0
+            with path.open() as f:  # the comment lines (meta among them), then the header
+                for skip, line in enumerate(f, start=1):
+                    if line.startswith("# meta "):
+                        kind, rest = line[len("# meta "):].rstrip("\n").split(" ", 1)
+                        key, text = rest.split(" = ", 1)
+                        meta[key] = {"str": str, "int": int, "float": float}[kind](text)
+                    elif not line.startswith("#") and line.strip():
+                        header = line.strip().split(",")
+                        break
             if header != list(COLUMNS) + ["label"]:
                 raise ParameterError(
                     f"{path.name} header must be {','.join(COLUMNS)},label; got {header}")
-            table = np.array(rows, dtype=float).reshape(-1, len(header))
+            table = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2).reshape(-1, len(header))
             data, labels = table[:, :-1], table[:, -1]
         else:
             raise ParameterError(f"path = {str(path)!r} must end in .npz or .csv")
@@ -519,15 +516,14 @@ class DirectionMetrics:
             return f"{ours:.2f}" if theirs is None else f"{ours:.2f} / {theirs:.2f}"
 
         vs = " (ours / paper)" if paper is not None else ""
-        head = (f"| label | move | precision{vs} | recall{vs} | F1{vs} | support |\n"
-                "|---|---|---|---|---|---|")
-        lines = [head]
-        for r in self.table1_rows(paper):
-            lines.append(f"| {r['label']} | {r['move']} | {cell(r['precision'], r.get('paper_precision'))} "
-                         f"| {cell(r['recall'], r.get('paper_recall'))} | {cell(r['f1'], r.get('paper_f1'))} "
-                         f"| {r['support']} |")
-        lines.append(f"| all | accuracy | {cell(self.accuracy, paper_accuracy)} | | | {int(self.support.sum())} |")
-        return "\n".join(lines)
+        rows = [{"label": r["label"], "move": r["move"],
+                 f"precision{vs}": cell(r["precision"], r.get("paper_precision")),
+                 f"recall{vs}": cell(r["recall"], r.get("paper_recall")),
+                 f"F1{vs}": cell(r["f1"], r.get("paper_f1")), "support": r["support"]}
+                for r in self.table1_rows(paper)]
+        rows.append(dict(zip(rows[0], ("all", "accuracy", cell(self.accuracy, paper_accuracy), "", "",
+                                       int(self.support.sum())))))
+        return markdown_table(rows)
 
 
 def classification_metrics(true, predicted) -> DirectionMetrics:

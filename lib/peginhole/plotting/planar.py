@@ -103,18 +103,6 @@ def noise_error_ranges(errors: Mapping[float, Mapping[str, float]], paper: Mappi
     return fig
 
 
-def success_table(labels: Sequence[str], ours: Sequence[Sequence[float]],
-                  paper: Sequence[float | None], *, title: str = ""):
-    """Success ratios (mean ± 95% CI over seeds) beside the paper's table."""
-    from peginhole.plotting import bars_beside_paper
-
-    fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * len(labels) + 2), 3.2))
-    bars_beside_paper(ax, labels, ours, paper, ylabel="success ratio")
-    ax.set_ylim(0, 1.1)
-    ax.set_title(title)
-    return fig
-
-
 # ---------------------------------------------------------------- animation
 def save_gif(frames: Sequence[np.ndarray], path: Path | str, *, fps: float = 25) -> Path:
     """Write RGB frames (``uint8``, H x W x 3, all of one size) as a looping animated GIF of
