@@ -17,9 +17,9 @@ venv: $(STAMP)
 # where PYTHONDONTWRITEBYTECODE is set, as on this machine, nothing is compiled later, and without it
 # each process would compile torch, scipy and the rest again (the suite took 8 min longer). uv does not
 # read pip's settings, so the machine's wheel folders (pip's find-links, where the CPU build of torch
-# may lie) are passed on.
+# may lie) are passed on; asked of pip only when a recipe installs (=, not :=).
 UV_VERSION  := 0.13.15
-FIND_LINKS  := $(or $(PIP_FIND_LINKS),$(shell $(PYTHON) -m pip config get global.find-links 2>/dev/null))
+FIND_LINKS   = $(or $(PIP_FIND_LINKS),$(shell $(PYTHON) -m pip config get global.find-links 2>/dev/null))
 UV_INSTALL   = $(VENV)/bin/uv pip install --quiet --compile-bytecode --python $(PY) \
                $(foreach d,$(FIND_LINKS),--find-links $(d))
 

@@ -287,7 +287,6 @@ class InsertEnv(gym.Env):
         }
 
 
-
 def search_env(*, clearance_mm: float = 1.0, peg_diameter_mm: float = 30.0, ft_noise: bool = True,
                render: bool = False, sim_spec: SimSpec | None = None) -> InsertEnv:
     """The scene of paper 000's searching phase: one peg, the paper's 1 mm clearance, a 40 mm hole,

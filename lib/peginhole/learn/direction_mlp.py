@@ -320,9 +320,9 @@ class DirectionDataset:
                         value = f[key].item()
                         meta[key[len("meta__"):]] = value
         elif suffix == ".csv":
-            meta, header, skip = {}, None, 0
-            with path.open() as f:  # the comment lines (meta among them), then the header
-                for skip, line in enumerate(f, start=1):
+            meta, header = {}, None
+            with path.open() as f:  # the comment lines (meta among them), the header, then the rows
+                for line in f:
                     if line.startswith("# meta "):
                         kind, rest = line[len("# meta "):].rstrip("\n").split(" ", 1)
                         key, text = rest.split(" = ", 1)
@@ -330,10 +330,10 @@ class DirectionDataset:
                     elif not line.startswith("#") and line.strip():
                         header = line.strip().split(",")
                         break
-            if header != list(COLUMNS) + ["label"]:
-                raise ParameterError(
-                    f"{path.name} header must be {','.join(COLUMNS)},label; got {header}")
-            table = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2).reshape(-1, len(header))
+                if header != list(COLUMNS) + ["label"]:
+                    raise ParameterError(
+                        f"{path.name} header must be {','.join(COLUMNS)},label; got {header}")
+                table = np.loadtxt(f, delimiter=",", ndmin=2).reshape(-1, len(header))
             data, labels = table[:, :-1], table[:, -1]
         else:
             raise ParameterError(f"path = {str(path)!r} must end in .npz or .csv")
@@ -521,8 +521,8 @@ class DirectionMetrics:
                  f"recall{vs}": cell(r["recall"], r.get("paper_recall")),
                  f"F1{vs}": cell(r["f1"], r.get("paper_f1")), "support": r["support"]}
                 for r in self.table1_rows(paper)]
-        rows.append(dict(zip(rows[0], ("all", "accuracy", cell(self.accuracy, paper_accuracy), "", "",
-                                       int(self.support.sum())))))
+        rows.append({"label": "all", "move": "accuracy", f"precision{vs}": cell(self.accuracy, paper_accuracy),
+                     f"recall{vs}": "", f"F1{vs}": "", "support": int(self.support.sum())})
         return markdown_table(rows)
 
 
