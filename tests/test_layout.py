@@ -3,7 +3,9 @@
 - Dependencies point down: the neutral modules (``axes``, ``config``, ``seeding``, ``paths``, ``progress``,
   ``stats``, ``tables``, ``projection``, ``cluster``, ``staging``)
   import nothing else of the package; ``sim`` imports no ``control``, ``envs`` or ``learn``;
-  ``learn`` imports no ``sim`` or ``envs``; nothing below ``experiments`` imports it.
+  ``learn`` imports no ``sim`` or ``envs``; ``control`` imports no ``envs`` (a controller or a
+  collection gets its env, or an env factory, from its caller); nothing below ``experiments``
+  imports it.
 - No experiments module imports another (each composes one notebook from the package).
 - No module imports another module's private (``_``-prefixed) name.
 - The module import graph has no cycle.

@@ -4,15 +4,20 @@ collection's independence of history, and a quick end-to-end run (collect, train
 Kept small (a ±3 mm grid at 0.5 mm, a handful of searches): under a minute on one core.
 """
 
+import functools
+
 import numpy as np
 import pytest
 
 from peginhole.config import ParameterError
 from peginhole.control import collection, map_probe, search
 from peginhole.control import force_loop as fl
+from peginhole.control.measurement import MeasurementErrors
 from peginhole.envs.insert import search_env
 from peginhole.experiments import search_mlp as sm
 from peginhole.learn import direction_mlp as dm
+
+IDEAL = MeasurementErrors(scale=0.0)
 
 MM = 1e-3  # [m]
 QUADRANTS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
@@ -20,7 +25,7 @@ QUADRANTS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
 
 @pytest.fixture(scope="module")
 def quiet_env():
-    env = search_env(ft_noise=False)
+    env = search_env(sensor=None)
     yield env
     env.close()
 
@@ -66,7 +71,7 @@ def test_mean_moment_signs_over_each_quadrant_point_towards_the_hole():
     test short; the notebook's grid is 0.2 mm) minus the points where the peg lies fully inside
     the hole, the mean moment about the tip in each open quadrant has the signs of a support on
     the far side from the hole: Mx ~ +Py, My ~ -Px."""
-    out = collection.collect_dataset(0, 10 * MM, 2 * MM, fl.PressSettings(), search_env, {"ft_noise": False},
+    out = collection.collect_dataset(0, 10 * MM, 2 * MM, fl.PressSettings(), search_env, errors=IDEAL,
                                      progress=False)
     ds = out["dataset"]
     inside = np.hypot(ds.column("Px"), ds.column("Py")) <= 0.5 * 1.0 * MM  # peg within the 1 mm clearance
@@ -99,8 +104,8 @@ def test_peg_over_the_hole_falls_and_counts_as_a_drop(quiet_env):
 
 
 def test_a_collection_without_a_scene_builder_is_a_one_line_error():
-    with pytest.raises(ParameterError, match="scene = {'ft_noise': False} must be a function"):
-        collection.collect_dataset(0, 1 * MM, 1 * MM, fl.PressSettings(), {"ft_noise": False}, {}, progress=False)
+    with pytest.raises(ParameterError, match="env_factory = {'ft_noise': False} must be a function"):
+        collection.collect_dataset(0, 1 * MM, 1 * MM, fl.PressSettings(), {"ft_noise": False}, progress=False)
 
 
 def test_bad_probe_mode_is_a_one_line_error(quiet_env):
@@ -114,7 +119,7 @@ def test_map_probe_interpolates_nodes_and_drops_where_the_peg_fell():
     wrench[:, 3] = xy[:, 0]  # Mx = Px, linear: bilinear interpolation must be exact
     pz = np.where(np.all(xy == 0, axis=1), -2 * MM, 0.0)
     ds = dm.DirectionDataset.from_samples(wrench, np.column_stack([xy, pz]))
-    probe = map_probe.MapProbe(ds, 1 * MM, np.random.default_rng(0), noise=np.zeros(6))
+    probe = map_probe.MapProbe(ds, 1 * MM, np.random.default_rng(0), IDEAL)
     w, drop = probe(np.array([0.3 * MM, 1.7 * MM]))
     assert w[3] == pytest.approx(0.3 * MM)
     assert drop == 0.0
@@ -124,16 +129,15 @@ def test_map_probe_interpolates_nodes_and_drops_where_the_peg_fell():
 
 
 def test_quick_run_learns_above_chance_and_finds_the_hole_from_every_quadrant():
-    """A quick run: a coarse grid with the sensor noise on trains an MLP clearly
-    above chance on four balanced classes, and the MLP-guided search in the simulator drops
-    the peg into the hole from at least one of two starts in each quadrant."""
-    out = collection.collect_dataset(3, 3 * MM, 0.5 * MM, fl.PressSettings(), search_env, {"ft_noise": True},
-                                     progress=False)
+    """A quick run: a coarse grid with the measurement-error model on (1x) trains an MLP clearly
+    above chance on four balanced classes, and the MLP-guided search in the simulator, meeting
+    the same errors, drops the peg into the hole from at least one of two starts in each quadrant."""
+    out = collection.collect_dataset(3, 3 * MM, 0.5 * MM, fl.PressSettings(), search_env, progress=False)
     ds = out["dataset"]
     assert out["settled"].mean() > 0.9
     model = sm.train_seed(0, ds)
     assert dm.evaluate(model, ds).accuracy > 0.4
-    env = search_env(ft_noise=True)
+    env = search_env()
     try:
         for q in QUADRANTS:
             ok = False
@@ -161,13 +165,26 @@ def test_moments_about_the_tip_remove_the_lever_of_a_force_at_the_tip():
     np.testing.assert_allclose(sm.moments_about_tip(sensor, lever), [[0.0, 0.0]], atol=1e-15)
 
 
-def test_filtered_noise_matches_the_sensor_model():
-    from peginhole.sim.ft_sensor import FTSensorModel, FTSensorSpec
-
-    spec = FTSensorSpec(bias_force=0.0, bias_torque=0.0, drift_force=0.0, drift_torque=0.0)
-    model = FTSensorModel(spec, 1e-3, enabled=True, rng=np.random.default_rng(0))
-    y = np.array([model.update(np.zeros(6)).copy() for _ in range(40000)])[100:]
-    np.testing.assert_allclose(y.std(axis=0), map_probe.filtered_sensor_noise(), rtol=0.05)
+def test_map_probe_adds_the_error_models_reading_noise_and_a_tare_per_search():
+    """On a constant map the probe's readings scatter by the model's reading noise around an
+    offset that is the same within a search (the tare's residual plus a slow drift) and
+    fresh after ``reset`` (a new tare)."""
+    xy = dm.grid_offsets(2 * MM, 1 * MM)
+    ds = dm.DirectionDataset.from_samples(np.zeros((len(xy), 6)), np.column_stack([xy, np.zeros(len(xy))]))
+    errors = MeasurementErrors(tare_readings=1)  # a large residual, to see it
+    probe = map_probe.MapProbe(ds, 1 * MM, np.random.default_rng(0), errors)
+    offsets, noise = [], []
+    for _ in range(400):
+        probe.reset()
+        w = np.array([probe(np.zeros(2))[0] for _ in range(20)])
+        offsets.append(w.mean(axis=0))
+        noise.append(w - w.mean(axis=0))
+    noise = np.concatenate(noise)
+    np.testing.assert_allclose(noise.std(axis=0) * np.sqrt(20 / 19), errors.reading_noise, rtol=0.05)
+    # per search the mean carries the tare's residual (std = the reading noise here, 1 reading)
+    # and the reading noise's mean over 20 readings
+    expect = errors.reading_noise * np.sqrt(1 + 1 / 20)
+    np.testing.assert_allclose(np.std(offsets, axis=0), expect, rtol=0.1)
 
 
 def test_random_starts_are_nodes_of_the_search_lattice_and_cover_the_square():
@@ -185,7 +202,7 @@ def test_map_readings_at_lattice_nodes_are_the_recorded_presses():
     xy = dm.grid_offsets(2 * MM, 0.5 * MM)
     wrench = np.random.default_rng(1).normal(size=(len(xy), 6))
     ds = dm.DirectionDataset.from_samples(wrench, np.column_stack([xy, np.zeros(len(xy))]))
-    probe = map_probe.MapProbe(ds, 0.5 * MM, np.random.default_rng(0), noise=np.zeros(6))
+    probe = map_probe.MapProbe(ds, 0.5 * MM, np.random.default_rng(0), IDEAL)
     for i in (0, 7, 40, len(xy) - 1):
         np.testing.assert_allclose(probe(xy[i])[0], wrench[i], atol=1e-12)
 

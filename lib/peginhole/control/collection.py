@@ -1,11 +1,18 @@
 """The data-collection stage of paper 000 (Section III-A-2) on the 3D simulator.
 
-:func:`collect_dataset`: the arm is *reset* to each grid offset just above the plate (no
-driving across it), the force loop (:class:`peginhole.control.force_loop.ForceLoop`) presses
-until the force has settled, and the sensor wrench (noise model on) is recorded; rows of the
-grid run in parallel processes and every point has its own seed (:func:`point_seed`), so the
-result does not depend on how the grid was split. The scene comes from the caller (``scene``, e.g.
-:func:`peginhole.envs.insert.search_env`): the control layer builds no environment of its own.
+:func:`collect_dataset`: one collection *session* over the square grid. The arm is *reset* to
+each grid offset just above the plate (no driving across it), the force loop
+(:class:`peginhole.control.force_loop.ForceLoop`) presses until the force has settled, and the
+sensor wrench is recorded. The measurement-error model
+(:class:`peginhole.control.measurement.MeasurementErrors`) is drawn once per session: one tare
+and the drift since it (each press reads with the offset its time in the paper's raster gives),
+a tilt of the tool per press, and one error of the estimated hole centre (every press happens
+at its commanded offset plus that error and is labelled by the commanded offset). Rows of the
+grid run in parallel processes; every draw is made up front and every point has its own sensor
+seed (:func:`point_seed`), so the result does not depend on how the grid was split.
+
+The scene comes from the caller: ``env_factory(sensor=...)`` builds it with the sensor figures
+of the error model (e.g. a ``functools.partial`` of :func:`peginhole.envs.insert.search_env`).
 
 Units: SI (m, N, N m).
 """
@@ -19,8 +26,11 @@ import numpy as np
 
 from peginhole.config import ParameterError
 from peginhole.control.force_loop import MM, ForceLoop, PressSettings
+from peginhole.control.measurement import MeasurementErrors
 from peginhole.learn import direction_mlp as dm
 from peginhole.progress import Progress
+
+SESSION_STREAM = 7  # child stream of a collection seed for its session's error draws
 
 
 def point_seed(seed: int, index: int) -> int:
@@ -28,63 +38,80 @@ def point_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1, dtype=np.uint32)[0])
 
 
-def collect_points(offsets: np.ndarray, indices: np.ndarray, *, seed: int, press: PressSettings,
-                   scene: Callable, env_kwargs: dict) -> dict:
-    """Press at each offset [m] (one reset each) in ``scene(**env_kwargs)`` and read the settled
-    wrench.
+def collect_points(env_factory: Callable, sensor, offsets: np.ndarray, indices: np.ndarray, *, seed: int,
+                   press: PressSettings, tilt: np.ndarray, sensor_offset: np.ndarray | None) -> dict:
+    """Press at each true offset [m] (one reset each, tool tilted by ``tilt`` (n, 2) [rad],
+    sensor reading with ``sensor_offset`` (n, 6) or tared at each reset if ``None``) and read
+    the settled wrench.
 
-    Returns arrays: ``wrench`` (n, 6) [N, N m], ``position`` (n, 3) [m] (commanded Px, Py;
-    measured Pz of the tip relative to the plate top), ``settle_steps`` (n,), ``settled`` (n,),
-    ``measured_xy`` (n, 2) [m], ``max_fz`` (n,) [N], ``lever`` (n,) sensor origin to tip [m].
+    Returns arrays: ``wrench`` (n, 6) [N, N m] (the sensor's reading), ``true_wrench`` (n, 6)
+    (the error-free wrench at the sensor origin, for checks), ``tip_z`` (n,) [m] (measured tip height
+    relative to the plate top), ``settle_steps`` (n,), ``settled`` (n,), ``measured_xy`` (n, 2)
+    [m], ``max_fz`` (n,) [N], ``tilt_measured`` (n, 2) [rad], and the scene's ``lever`` (sensor
+    origin to tip), ``clearance`` and ``peg_diameter`` (n,) [m].
     """
-    env = scene(**env_kwargs)
+    env = env_factory(sensor=sensor)
     try:
         loop = ForceLoop(env, press)
         n = len(offsets)
-        out = {"wrench": np.empty((n, 6)), "position": np.empty((n, 3)), "settle_steps": np.empty(n, int),
+        out = {"wrench": np.empty((n, 6)), "true_wrench": np.empty((n, 6)), "tip_z": np.empty(n),
+               "settle_steps": np.empty(n, int),
                "settled": np.empty(n, bool), "measured_xy": np.empty((n, 2)), "max_fz": np.empty(n),
-               "lever": np.full(n, env.sim.tcp_offset)}
+               "tilt_measured": np.empty((n, 2)), "lever": np.full(n, env.sim.tcp_offset),
+               "clearance": np.full(n, env.geometry.clearance), "peg_diameter": np.full(n, env.geometry.peg_diameter)}
         for i, (off, idx) in enumerate(zip(offsets, indices)):
-            loop.touch_down(off, seed=point_seed(seed, idx))
+            info = loop.touch_down(off, seed=point_seed(seed, idx), tilt=tilt[i],
+                                   sensor_offset=None if sensor_offset is None else sensor_offset[i])
             out["wrench"][i] = loop.wrench
-            out["position"][i] = (off[0], off[1], loop.tip_z)
+            out["true_wrench"][i] = info["true_wrench"]
+            out["tip_z"][i] = loop.tip_z
             out["settle_steps"][i] = len(loop.fz_trace)
             out["settled"][i] = loop.settled
             out["measured_xy"][i] = loop.offset
             out["max_fz"][i] = max(loop.fz_trace)
+            out["tilt_measured"][i] = info["tilt_rad"][:2]
         return out
     finally:
         env.close()
 
 
-def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSettings, scene: Callable,
-                    env_kwargs: dict, n_jobs: int = 1, progress: bool = True) -> dict:
-    """The data-collection stage of Section III-A-2 over the square grid, rows in parallel.
+def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSettings, env_factory: Callable, *,
+                    errors: MeasurementErrors = MeasurementErrors(), n_jobs: int = 1, progress: bool = True) -> dict:
+    """One collection session of Section III-A-2 over the square grid, rows in parallel.
 
     Args:
-        seed: collection seed (sensor noise of every point is derived from it and the point).
+        seed: collection seed (the session's error draws and every point's sensor noise).
         half_range, spacing: the grid [m] (:func:`peginhole.learn.direction_mlp.grid_offsets`).
         press: the force loop.
-        scene: builds the scene in each process (picklable, e.g.
-            :func:`peginhole.envs.insert.search_env`), called with ``env_kwargs``.
+        env_factory: ``env_factory(sensor=FTSensorSpec | None) -> InsertEnv``, the scene; it is
+            pickled to the worker processes (a ``functools.partial`` of a module function).
+        errors: the measurement-error model (default: the model at 1x).
         n_jobs: processes; rows are dealt out in ``4 * n_jobs`` chunks.
 
-    Returns a dict with ``dataset`` (:class:`~peginhole.learn.direction_mlp.DirectionDataset`)
-    and the per-point diagnostics of :func:`collect_points`.
+    Returns a dict with ``dataset`` (:class:`~peginhole.learn.direction_mlp.DirectionDataset`:
+    the wrench and the *commanded* offset ``Px, Py`` from the estimated hole centre, labelled by
+    it, and the measured tip height ``Pz``), the session's draws (``centre_error`` (2,),
+    ``tilt`` (n, 2), ``sensor_offset`` (n, 6), ``time`` (n,)), ``true_xy`` (n, 2) (the offsets
+    from the true hole centre) and the per-point diagnostics of :func:`collect_points`.
     """
     import joblib
 
-    if not callable(scene):
-        raise ParameterError(f"scene = {scene!r} must be a function that builds the scene (envs.insert.search_env)")
+    if not callable(env_factory):
+        raise ParameterError(f"env_factory = {env_factory!r} must be a function that builds the scene "
+                             "(envs.insert.search_env)")
     xy = dm.grid_offsets(half_range, spacing)
+    session = errors.draw_session(np.random.default_rng([int(seed), SESSION_STREAM]), xy)
+    true_xy = xy + session["centre_error"]
     n_side = int(round(math.sqrt(len(xy))))
     rows = np.arange(len(xy)).reshape(n_side, n_side)
     # a few chunks per process balance the load; small grids get one per process (each chunk
     # builds its own scene, ~0.5 s)
     n_chunks = max(1, min(n_side, int(n_jobs) * (4 if len(xy) > 1000 else 1)))
     chunks = [c.ravel() for c in np.array_split(rows, n_chunks)]
+    sensor = errors.sensor_spec()
     job = joblib.delayed(collect_points)
-    calls = [job(xy[c], c, seed=seed, press=press, scene=scene, env_kwargs=env_kwargs) for c in chunks]
+    calls = [job(env_factory, sensor, true_xy[c], c, seed=seed, press=press, tilt=session["tilt"][c],
+                 sensor_offset=session["offset"][c]) for c in chunks]
     bar = Progress(len(xy), f"collect seed {seed}", disable=not progress, mininterval=2.0)
     parts = []
     if n_jobs == 1:
@@ -99,13 +126,17 @@ def collect_dataset(seed: int, half_range: float, spacing: float, press: PressSe
             bar.update(len(c))
     bar.close()
     out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    lever, clearance, diameter = (float(out.pop(k)[0]) for k in ("lever", "clearance", "peg_diameter"))
+    e = session["centre_error"]
     meta = {"seed": int(seed), "grid_half_range_m": float(half_range), "grid_spacing_m": float(spacing),
             "force_target_n": press.force_target, "force_band_n": press.force_band,
             "steady_steps": press.steady_steps, "damping_z_n_s_per_m": press.damping_z,
-            "ft_noise": str(bool(env_kwargs.get("ft_noise", True))),
-            "clearance_m": env_kwargs.get("clearance_mm", 1.0) * MM,
-            "peg_diameter_m": env_kwargs.get("peg_diameter_mm", 30.0) * MM,
-            "sensor_to_tip_m": float(out["lever"][0]),
-            "frame": "robot base frame; moments about the F/T sensor origin; P relative to the hole centre"}
-    out["dataset"] = dm.DirectionDataset.from_samples(out["wrench"], out["position"], meta=meta)
+            "error_scale": float(errors.scale), "centre_error_x_m": float(e[0]), "centre_error_y_m": float(e[1]),
+            "clearance_m": clearance, "peg_diameter_m": diameter, "sensor_to_tip_m": lever,
+            "frame": "robot base frame; moments about the F/T sensor origin; Px, Py commanded from the "
+                     "estimated hole centre (true offset = P + centre_error); Pz measured tip height"}
+    position = np.column_stack([xy, out["tip_z"]])
+    out["dataset"] = dm.DirectionDataset.from_samples(out["wrench"], position, meta=meta)
+    out.update(centre_error=e, tilt=session["tilt"], sensor_offset=session["offset"], time=session["time"],
+               true_xy=true_xy)
     return out

@@ -4,8 +4,8 @@
 along z to ``force_target`` by eq. (1) (:class:`peginhole.control.impedance.AdmittanceController`
 inside :class:`peginhole.control.hybrid.HybridForcePositionController`), x/y by position,
 attitude held; a position step only once the force has been inside its band for
-``steady_steps`` periods. :class:`PressSettings` holds its settings; the scene of the searching
-phase (one peg, the paper's 1 mm clearance) is :func:`peginhole.envs.insert.search_env`.
+``steady_steps`` periods. :class:`PressSettings` holds its settings; the scene of the
+searching phase is :func:`peginhole.envs.insert.search_env`, built by the caller.
 
 Units: SI (m, N, N m, s).
 """
@@ -20,6 +20,7 @@ import numpy as np
 from peginhole.config import ParameterError
 from peginhole.control.hybrid import HybridForcePositionController
 from peginhole.control.impedance import AdmittanceController
+from peginhole.sim.rotations import matrix_to_rotvec, rotvec_to_matrix
 
 MM = 1e-3  # [m/mm]
 M_VIRTUAL = 0.008  # [kg] eq. (1) virtual inertia, paper 000 Section IV ("set as 0.008")
@@ -58,7 +59,8 @@ class ForceLoop:
     sensor's (``info["wrench"]``, base frame, at the sensor origin): only its z force is used.
 
     Args:
-        env: a ``peginhole.envs.insert.InsertEnv`` (unwrapped).
+        env: a ``peginhole.envs.insert.InsertEnv`` (unwrapped), e.g. from
+            :func:`peginhole.envs.insert.search_env`.
         press: :class:`PressSettings`.
     """
 
@@ -72,15 +74,25 @@ class ForceLoop:
             steady_steps=press.steady_steps)
         self.target = np.array([0.0, 0.0, press.force_target, 0.0, 0.0, 0.0])
         self.info: dict | None = None
+        self.tilt = np.zeros(3)  # [rad] the tool's commanded tilt (rotation vector, base frame)
         self.fz_trace: list[float] = []
         self.moves: list[int] = []  # indices into fz_trace where a position step executed
         self.frames: list[np.ndarray] | None = None
 
-    def touch_down(self, offset: np.ndarray, *, seed: int) -> dict:
+    def touch_down(self, offset: np.ndarray, *, seed: int, tilt=(0.0, 0.0),
+                   sensor_offset: np.ndarray | None = None) -> dict:
         """Reset the arm with the peg tip ``APPROACH_HEIGHT`` above the plate at ``offset`` [m]
-        from the hole centre, then press until the force has settled (or the peg fell)."""
+        from the hole centre, the tool tilted by ``tilt`` [rad] about base x and y, then press
+        until the force has settled (or the peg fell).
+
+        The sensor is tared at the reset, or, with ``sensor_offset`` (6,) [N, N m], reads with
+        that offset instead (a collection's one tare, see the env's ``reset``)."""
         off = np.asarray(offset, dtype=float)
-        _, self.info = self.env.reset(seed=int(seed), options={"offset_mm": tuple(off / MM), "tilt_deg": (0.0, 0.0)})
+        self.tilt = np.array([float(tilt[0]), float(tilt[1]), 0.0])
+        options = {"offset_mm": tuple(off / MM), "tilt_deg": tuple(np.degrees(self.tilt[:2]))}
+        if sensor_offset is not None:
+            options["sensor_offset"] = np.asarray(sensor_offset, float)
+        _, self.info = self.env.reset(seed=int(seed), options=options)
         self.ctl.reset()
         self.fz_trace, self.moves = [], []
         self.settle()
@@ -127,22 +139,35 @@ class ForceLoop:
         self._frame()
         return n
 
-    def peck(self, dxy, *, lift: float, stop_depth: float | None = None) -> int:
+    def peck(self, dxy, *, lift: float, stop_depth: float | None = None, tilt=None) -> int:
         """Lift the peg ``lift`` [m] off the plate, step ``dxy`` [m] in free space, press again.
 
-        One period each for the lift and the step (pure position increments), then the force
-        loop approaches and settles as in :meth:`touch_down`. The reading after a move is then
-        taken in the same contact state as the collection's (a fresh press), not with the
-        sliding friction a move in contact leaves behind. Returns the periods run.
+        One period each for the lift and the step (pure position increments; with ``tilt``
+        [rad] about base x and y the lift also turns the tool to that tilt, the arm's pose
+        error at the next press), then the force loop approaches and settles as in
+        :meth:`touch_down`. The reading after a move is then taken in the same contact state as
+        the collection's (a fresh press), not with the sliding friction a move in contact
+        leaves behind. Returns the periods run.
         """
         self.ctl.reset()
-        for delta in ((0.0, 0.0, float(lift)), (float(dxy[0]), float(dxy[1]), 0.0)):
-            _, _, _, _, self.info = self.env.step_pose(np.array([*delta, 0.0, 0.0, 0.0]))
+        turn = np.zeros(3)
+        if tilt is not None:
+            new = np.array([float(tilt[0]), float(tilt[1]), 0.0])
+            # the tool's attitude is rotvec(tilt) R_down: the turn between two tilts is R_new R_old^T
+            turn = matrix_to_rotvec(rotvec_to_matrix(new) @ rotvec_to_matrix(self.tilt).T)
+            self.tilt = new
+        for delta in ((0.0, 0.0, float(lift), *turn), (float(dxy[0]), float(dxy[1]), 0.0, 0.0, 0.0, 0.0)):
+            _, _, _, _, self.info = self.env.step_pose(np.array(delta))
             self.fz_trace.append(float(self.info["wrench"][2]))
         self.moves.append(len(self.fz_trace) - 1)
         n = 2 + self.settle(stop_depth=stop_depth)
         self._frame()
         return n
+
+    def wait(self, seconds: float) -> None:
+        """Let ``seconds`` [s] of real time pass that the simulation does not step through (the
+        robot's own time for a move): the sensor's offset drifts on."""
+        self.env.sim.sensor.idle(float(seconds))
 
     def _frame(self) -> None:
         if self.frames is not None:
@@ -162,4 +187,3 @@ class ForceLoop:
     def offset(self) -> np.ndarray:
         """Measured lateral offset of the peg tip from the hole centre [m]."""
         return np.asarray(self.info["offset_mm"], dtype=float) * MM
-

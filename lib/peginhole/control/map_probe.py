@@ -3,8 +3,8 @@ collection over the plate (:func:`peginhole.control.collection.collect_dataset`)
 the live simulator.
 
 :class:`MapProbe` stands in for :class:`peginhole.control.search.SimProbe` where many searches
-are needed (the many-start comparison of strategies that the 3D simulator cannot afford);
-:func:`filtered_sensor_noise` is the noise it adds to every reading.
+are needed (the many-start comparison of strategies that the 3D simulator cannot afford); it adds
+the measurement-error model's sensor terms to every reading.
 
 Units: SI (m, N, N m).
 """
@@ -17,6 +17,7 @@ import numpy as np
 
 from peginhole.config import ParameterError
 from peginhole.control.force_loop import MM
+from peginhole.control.measurement import MeasurementErrors
 from peginhole.control.search import DROP_THRESHOLD
 from peginhole.learn import direction_mlp as dm
 
@@ -27,30 +28,31 @@ class MapProbe:
     """A cheap ``probe(xy) -> (wrench, drop)`` read off a collection over the plate.
 
     The wrench is bilinear between the four nodes around ``xy`` (clamped at the grid's edge)
-    plus a fresh draw of the sensor's filtered white noise, so that a revisit does not repeat a
-    reading exactly; the peg "drops" (``drop = 2 * DROP_THRESHOLD``) where the nearest node is
-    one at which the peg fell into the hole during that collection (tip more than
-    :data:`FELL_DEPTH` below the plate top), else ``drop = 0``.
+    plus the measurement-error model's sensor terms: a fresh draw of the reading noise, so that
+    a revisit does not repeat a reading exactly, and an offset per search, the tare's residual at
+    :meth:`reset` plus the drift over ``errors.seconds_per_point`` per reading since. The peg
+    "drops" (``drop = 2 * DROP_THRESHOLD``) where the nearest node is one at which the peg fell
+    into the hole during that collection (tip more than :data:`FELL_DEPTH` below the plate
+    top), else ``drop = 0``.
 
     It stands in for :class:`SimProbe` in the many-start strategy comparison, where the 3D
-    simulator would need hours. Built on a noise-free collection whose nodes are the search
-    lattice (spacing = search step, starts on nodes), every reading of a four-direction search
-    is the simulator's own press at that node (a peck search presses afresh after every move)
-    plus the sensor's white noise; what it leaves out is the tare's residual offset (about
-    0.01 N, one per search) and the drift over a search (below 1e-3 N). The notebook checks it
-    against the simulator on common starts. Use a collection *independent* of the classifier's
-    training data.
+    simulator would need hours. Built on an ideal collection (error model at 0x) whose nodes are
+    the search lattice (spacing = search step, starts on nodes), every reading of a
+    four-direction search is the simulator's own press at that node (a peck search presses
+    afresh after every move) plus the sensor's errors; what it leaves out is the tool's tilt,
+    which changes the press itself (a few micrometres across the face at 1x). The notebook
+    checks it against the simulator on common starts. Use a collection *independent* of the
+    classifier's training data.
 
     Args:
         dataset: a :class:`DirectionDataset` on a square grid (e.g. from :func:`collect_dataset`).
         spacing: its node spacing [m].
-        rng: the caller's generator for the added noise.
-        noise: std of the added noise per wrench component ``(6,)`` [N, N m]; default: the
-            sensor model's white noise after its low-pass filter.
+        rng: the caller's generator for the added errors.
+        errors: the measurement-error model whose sensor terms are added (default: 1x).
     """
 
     def __init__(self, dataset: dm.DirectionDataset, spacing: float, rng: np.random.Generator,
-                 noise: np.ndarray | None = None):
+                 errors: MeasurementErrors = MeasurementErrors()):
         px, py = dataset.column("Px"), dataset.column("Py")
         ix, iy = np.round(px / spacing).astype(int), np.round(py / spacing).astype(int)
         nx, ny = ix.max() - ix.min() + 1, iy.max() - iy.min() + 1
@@ -65,7 +67,15 @@ class MapProbe:
         self.fell = np.zeros((ny, nx), bool)
         self.fell[iy - iy.min(), ix - ix.min()] = dataset.column("Pz") < -FELL_DEPTH
         self.rng = rng
-        self.noise = filtered_sensor_noise() if noise is None else np.asarray(noise, float)
+        self.errors = errors
+        self.noise = errors.reading_noise
+        self.step_drift = errors.drift * math.sqrt(errors.seconds_per_point)
+        self.offset = np.zeros(6)
+        self._started = False
+
+    def reset(self) -> None:
+        """A new search: the sensor is tared afresh (the next reading carries the tare's residual)."""
+        self._started = False
 
     def node(self, xy) -> tuple[float, float]:
         """Fractional node coordinates (column, row) of ``xy`` [m], clamped to the grid."""
@@ -83,15 +93,10 @@ class MapProbe:
         ty, tx = cy - i0, cx - j0
         w = ((1 - ty) * ((1 - tx) * self.wrench[i0, j0] + tx * self.wrench[i0, j0 + 1])
              + ty * ((1 - tx) * self.wrench[i0 + 1, j0] + tx * self.wrench[i0 + 1, j0 + 1]))
-        w = w + self.noise * self.rng.standard_normal(6)
+        if self._started:
+            self.offset = self.offset + self.step_drift * self.rng.standard_normal(6)
+        else:
+            self.offset = self.noise / math.sqrt(self.errors.tare_readings) * self.rng.standard_normal(6)
+            self._started = True
+        w = w + self.offset + self.noise * self.rng.standard_normal(6)
         return w, (2 * DROP_THRESHOLD if self.fell[int(round(cy)), int(round(cx))] else 0.0)
-
-
-def filtered_sensor_noise() -> np.ndarray:
-    """Std ``(6,)`` [N, N m] of the sensor model's white noise after its first-order low-pass
-    (``sigma * sqrt(a / (2 - a))`` for ``y += a (x - y)``)."""
-    from peginhole.sim.arm3d import SimSpec
-    from peginhole.sim.ft_sensor import FTSensorSpec
-    s, dt = FTSensorSpec(), SimSpec().physics_dt
-    a = 1.0 if s.cutoff_hz == 0 else dt / (1.0 / (2 * math.pi * s.cutoff_hz) + dt)
-    return np.array([s.noise_force] * 3 + [s.noise_torque] * 3) * math.sqrt(a / (2 - a))

@@ -11,7 +11,8 @@ in the hole when it has dropped more than 3 mm below its start height. This modu
 - :func:`run_search`, the loop ``probe -> strategy -> probe ...`` with a success test and a
   step cap, where ``probe(xy) -> (wrench, drop)`` is supplied by the caller;
 - :class:`SimProbe`, the live probe on the 3D simulator (touch down, then each move through
-  the force loop of :mod:`peginhole.control.force_loop`, as Section IV-A), and
+  the force loop of :mod:`peginhole.control.force_loop`, as Section IV-A, meeting the
+  measurement-error model of :mod:`peginhole.control.measurement`), and
   :func:`search_hole`, the MLP search on an ``InsertEnv`` (also the search of the entire
   process, notebook 02); a cheap stand-in probe read off a recorded collection is
   :class:`peginhole.control.map_probe.MapProbe`;
@@ -37,6 +38,7 @@ import numpy as np
 from peginhole.axes import MOVES
 from peginhole.config import ParameterError
 from peginhole.control.force_loop import MM, ForceLoop, PressSettings
+from peginhole.control.measurement import MeasurementErrors
 from peginhole.learn.direction_mlp import N_LABELS
 
 SEARCH_STEP = 0.5e-3        # [m] the paper's search increment ("set to 0.5 mm")
@@ -290,35 +292,48 @@ def run_search(strategy: SearchStrategy, probe: Callable[[np.ndarray], tuple], s
 # ----------------------------------------------------------------------------- the search in the simulator
 MOVE_MODES = ("peck", "slide")  # how a search move is executed (see SimProbe)
 PECK_LIFT = 0.3 * MM  # [m] lift before a move: 0.1 mm left the arm's lateral stick force behind
+TILT_STREAM = 11  # child stream of a search's seed for the tool's tilt at each press
 
 
 class SimProbe:
     """``probe(xy) -> (wrench, drop)`` on the 3D simulator, for :func:`run_search` (Section IV-A).
 
-    The first call touches down at ``xy`` (reset above the plate, press until the force has
-    settled) and takes the tip height there as the start height; every later call moves the peg
-    by ``xy - last xy`` through the hybrid controller (the move waits for a settled force, then
-    the force loop settles again) and returns the settled sensor wrench and how far the tip is
-    below its start height. A peg over the hole keeps falling under the force loop and the
-    settle ends once it is ``stop_depth`` deep (so a success costs no more periods than needed).
+    The first call touches down at ``xy`` (reset above the plate, the sensor tared there, press
+    until the force has settled) and takes the tip height there as the start height; every later
+    call moves the peg by ``xy - last xy`` through the hybrid controller (the move waits for a
+    settled force, then the force loop settles again) and returns the settled sensor wrench and
+    how far the tip is below its start height. A peg over the hole keeps falling under the force
+    loop and the settle ends once it is ``stop_depth`` deep (so a success costs no more periods
+    than needed).
+
+    The measurement-error model ``errors`` meets the search as it meets a collection: the one
+    tare at the touch-down, the sensor's drift over ``errors.seconds_per_point`` of real time per
+    move, and a fresh tilt of the tool at every press (the touch-down and each peck).
 
     ``xy`` is the commanded peg offset from the hole centre [m] (the strategies never use it;
     a real robot would command base-frame positions instead).
 
     Args:
         loop: a :class:`ForceLoop` on an env.
-        seed: the env's reset seed (sensor noise of this search).
+        seed: the env's reset seed (sensor noise of this search) and the seed of its tilts.
         stop_depth: [m] fall depth at which a settle stops (default: just past the success drop).
+        mode: ``"peck"`` (lift, move, press again) or ``"slide"`` (the move in contact; no new tilt).
+        lift: [m] the peck's lift.
+        errors: the measurement-error model (default: the model at 1x).
     """
 
     def __init__(self, loop: ForceLoop, *, seed: int, stop_depth: float = DROP_THRESHOLD + 0.2 * MM,
-                 mode: str = "peck", lift: float = PECK_LIFT):
+                 mode: str = "peck", lift: float = PECK_LIFT, errors: MeasurementErrors = MeasurementErrors()):
         if mode not in MOVE_MODES:
             raise ParameterError(f"mode = {mode!r} is not allowed: choose {', '.join(MOVE_MODES)}")
+        if not isinstance(errors, MeasurementErrors):
+            raise ParameterError(f"errors must be a MeasurementErrors, got {type(errors).__name__}")
         self.mode = mode
         self.lift = float(lift)
         self.loop = loop
         self.seed = int(seed)
+        self.errors = errors
+        self.rng = np.random.default_rng([self.seed, TILT_STREAM])
         self.stop_depth = float(stop_depth)
         self.xy: np.ndarray | None = None
         self.z0 = 0.0
@@ -329,13 +344,15 @@ class SimProbe:
     def __call__(self, xy) -> tuple[np.ndarray, float]:
         xy = np.asarray(xy, dtype=float)
         if self.xy is None:
-            self.loop.touch_down(xy, seed=self.seed)
+            self.loop.touch_down(xy, seed=self.seed, tilt=self.errors.draw_tilt(self.rng))
             self.z0 = self.loop.tip_z
         else:
+            self.loop.wait(self.errors.seconds_per_point)
             if self.mode == "slide":
                 self.loop.move(xy - self.xy, stop_depth=self.stop_depth)
             else:
-                self.loop.peck(xy - self.xy, lift=self.lift, stop_depth=self.stop_depth)
+                self.loop.peck(xy - self.xy, lift=self.lift, stop_depth=self.stop_depth,
+                               tilt=self.errors.draw_tilt(self.rng))
         self.xy = xy.copy()
         self.periods = len(self.loop.fz_trace)
         self.max_fz = max(self.loop.fz_trace)
@@ -345,7 +362,8 @@ class SimProbe:
 
 def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings = PressSettings(),
                 step: float = 0.5 * MM, max_steps: int = 120, max_offset: float = 15 * MM,
-                mode: str = "peck", render: bool = False) -> SearchResult:
+                mode: str = "peck", errors: MeasurementErrors = MeasurementErrors(),
+                render: bool = False) -> SearchResult:
     """The searching phase of paper 000 on ``env``: touch down at ``start_offset`` [m] from the
     hole centre, then let ``model`` pick each ``step`` [m] move from the live wrench until the peg
     has dropped more than 3 mm (Section IV-A).
@@ -354,7 +372,8 @@ def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings
     the env is left with the peg in the hole and the force loop settled, ready for insertion.
 
     Args:
-        env: an unwrapped ``InsertEnv`` (e.g. from :func:`peginhole.envs.insert.search_env`); it is reset here.
+        env: an unwrapped ``InsertEnv`` (e.g. from :func:`peginhole.envs.insert.search_env`,
+            whose default sensor is the error model's at 1x); it is reset here.
         model: a trained :class:`~peginhole.learn.direction_mlp.DirectionModel` (or any
             callable wrench -> label in 0..3).
         start_offset: ``(2,)`` start error of the peg from the hole centre [m].
@@ -363,6 +382,8 @@ def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings
         step, max_steps, max_offset: search increment [m], cap on moves, give-up distance [m].
         mode: ``"peck"`` (lift 0.3 mm, move, press again: the default, see :class:`SimProbe`) or
             ``"slide"`` (the move executed in contact by the hybrid controller).
+        errors: the measurement-error model the search meets (tare at the start, drift per
+            move, a tilt per press; default: the model at 1x).
         render: also collect one RGB frame per move (returned in ``result.frames``).
 
     Returns:
@@ -373,7 +394,7 @@ def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings
     loop = ForceLoop(env, press)
     if render:
         loop.frames = []
-    probe = SimProbe(loop, seed=seed, mode=mode)
+    probe = SimProbe(loop, seed=seed, mode=mode, errors=errors)
     result = run_search(MLPGuided(model, step), probe, start_offset, max_steps=max_steps,
                         max_offset=max_offset)
     return SimSearch(**vars(result), fz=np.array(loop.fz_trace), moves=np.array(loop.moves, int),

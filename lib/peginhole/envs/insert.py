@@ -10,7 +10,8 @@ import numpy as np
 from gymnasium import spaces
 
 from peginhole.config import ParameterError, check_number, check_range, fixed_vector
-from peginhole.control.force_loop import APPROACH_HEIGHT, MM
+from peginhole.control.force_loop import APPROACH_HEIGHT
+from peginhole.control.measurement import MeasurementErrors
 from peginhole.sim import arm3d
 from peginhole.sim.arm3d import InsertionSim, SimSpec
 from peginhole.sim.rotations import cross, matrix_to_rotvec, rotvec_to_matrix
@@ -73,6 +74,9 @@ class InsertEnv(gym.Env):
     over the hole with a lateral offset drawn uniformly in ``[-init_offset_mm, init_offset_mm]``
     per axis and a tilt about x and y drawn uniformly in ``[-init_tilt_deg, init_tilt_deg]``.
     ``reset(options={"offset_mm": (x, y), "tilt_deg": (a, b)})`` sets them exactly instead.
+    The sensor is tared at reset, unless ``options["sensor_offset"]`` (6, [N, N m]) gives the
+    offset it reads with instead (what a tare earlier in a collection and the drift since have
+    left, :class:`peginhole.control.measurement.MeasurementErrors`).
 
     ## Episode End
     Terminates on success (``depth_mm >= goal_depth_mm`` for the shallower peg) and, if
@@ -194,6 +198,9 @@ class InsertEnv(gym.Env):
             tilt = self.np_random.uniform(-self.init_tilt, self.init_tilt, 2) if self.init_tilt else np.zeros(2)
         if off.shape != (2,) or tilt.shape != (2,):
             raise ParameterError("options offset_mm and tilt_deg must be pairs (x, y)")
+        sensor_offset = options.get("sensor_offset")
+        if sensor_offset is not None:
+            sensor_offset = fixed_vector(sensor_offset, "options sensor_offset", 6, "Fx, Fy, Fz, Mx, My, Mz [N, N m]")
         if np.any(np.abs(off) > WORKSPACE_XY) or np.any(np.abs(tilt) > math.radians(10.0)):
             raise ParameterError(f"reset options out of range: |offset_mm| <= {WORKSPACE_XY * 1e3:g}, |tilt_deg| <= 10")
         rot = rotvec_to_matrix([tilt[0], tilt[1], 0.0]) @ R_DOWN
@@ -202,7 +209,7 @@ class InsertEnv(gym.Env):
         lift = reach * math.sin(float(np.linalg.norm(tilt)))
         pos = self._hole + np.array([off[0], off[1], self.init_height + lift])
         self.sim.sensor.rng = self.np_random
-        self.sim.reset(pos, rot)
+        self.sim.reset(pos, rot, sensor_offset=sensor_offset)
         self._steps = 0
         self._ik_residual = 0.0
         return self._obs(), self._info(unsafe=False, success=False)
@@ -287,15 +294,19 @@ class InsertEnv(gym.Env):
         }
 
 
-def search_env(*, clearance_mm: float = 1.0, peg_diameter_mm: float = 30.0, ft_noise: bool = True,
-               render: bool = False, sim_spec: SimSpec | None = None) -> InsertEnv:
-    """The scene of paper 000's searching phase: one peg, the paper's 1 mm clearance, a 40 mm hole,
-    reset :data:`~peginhole.control.force_loop.APPROACH_HEIGHT` above the plate.
+def search_env(*, clearance_mm: float = 1.0, peg_diameter_mm: float = 30.0,
+               sensor: FTSensorSpec | None = MeasurementErrors().sensor_spec(), render: bool = False,
+               sim_spec: SimSpec | None = None) -> InsertEnv:
+    """The scene of paper 000's searching phase: one peg, the paper's 1 mm clearance, a 40 mm
+    hole, the tip reset :data:`~peginhole.control.force_loop.APPROACH_HEIGHT` above the plate.
 
-    The episode cap and the unsafe-force termination of the env are not used here (the force
-    loop keeps its own cap). ``sim_spec`` replaces the simulator's default settings, e.g. a rigid
-    plate top for comparison.
+    ``sensor`` holds the F/T sensor's figures, by default those of the measurement-error model
+    at 1x (:meth:`MeasurementErrors.sensor_spec`); ``None`` is the ideal sensor. The episode
+    cap and the unsafe-force termination are not used (the force loop keeps its own cap).
+    ``sim_spec`` replaces the simulator's default settings, e.g. a rigid plate top. Keyword
+    arguments only, so a ``functools.partial`` of it is the env factory a collection takes
+    (:func:`peginhole.control.collection.collect_dataset`).
     """
-    return InsertEnv(clearance_mm=clearance_mm, peg_diameter_mm=peg_diameter_mm, ft_noise=ft_noise,
-                     init_height_mm=APPROACH_HEIGHT / MM, terminate_on_unsafe=False, max_steps=10**9,
-                     render_mode="rgb_array" if render else None, sim_spec=sim_spec)
+    return InsertEnv(clearance_mm=clearance_mm, peg_diameter_mm=peg_diameter_mm, ft_noise=sensor is not None,
+                     sensor=sensor, init_height_mm=APPROACH_HEIGHT / 1e-3, terminate_on_unsafe=False,
+                     max_steps=10**9, render_mode="rgb_array" if render else None, sim_spec=sim_spec)

@@ -799,13 +799,16 @@ def entire_process_available() -> dict[str, Any]:
 def search_model(seed: int, half_range: float, spacing: float, clearance: float, n_jobs: int = 1):
     """Notebook 01's classifier for the entire process: its data collection (Section III-A-2)
     on a ``spacing`` [m] grid over +-``half_range`` [m], then the paper's MLP fit."""
+    import functools
+
     from peginhole.control.collection import collect_dataset
     from peginhole.control.force_loop import PressSettings
     from peginhole.envs.insert import search_env
     from peginhole.learn import direction_mlp as dm
 
-    out = collect_dataset(seed, half_range, spacing, PressSettings(), search_env, {"clearance_mm": clearance * 1e3},
-                          n_jobs=n_jobs, progress=False)
+    # notebook 01's collection with its default measurement-error model (1x)
+    out = collect_dataset(seed, half_range, spacing, PressSettings(),
+                          functools.partial(search_env, clearance_mm=clearance * 1e3), n_jobs=n_jobs, progress=False)
     model = dm.train_direction_mlp(out["dataset"], seed=seed)
     return {"model": model, "metrics": dm.evaluate(model, out["dataset"]).macro, "n_samples": len(out["dataset"])}
 

@@ -5,9 +5,12 @@ Mechanisms live elsewhere:
 
 - the force loop of Section III-A-1 (:class:`~peginhole.control.force_loop.ForceLoop`, the
   selection-matrix hybrid controller over eq. (1) driving ``peginhole/Insert-v0``) in
-  :mod:`peginhole.control.force_loop`, and the scene in :func:`peginhole.envs.insert.search_env`;
+  :mod:`peginhole.control.force_loop`, the scene in :func:`peginhole.envs.insert.search_env`;
+- the measurement-error model (F/T noise with the robot's vibration, one tare per collection
+  and the drift since, a tilt per press, the hole-centre error) in
+  :mod:`peginhole.control.measurement`;
 - the data-collection stage of Section III-A-2 in :mod:`peginhole.control.collection`;
-- the labels, dataset and classifier in :mod:`peginhole.learn.direction_mlp`;
+- the labels, dataset, classifier and learning curve in :mod:`peginhole.learn.direction_mlp`;
 - the search strategies, the search loop, the live simulator probe
   (:class:`~peginhole.control.search.SimProbe`), :func:`~peginhole.control.search.search_hole`
   (also the search of the entire-process notebook 02) and the measures of a search in
@@ -16,8 +19,9 @@ Mechanisms live elsewhere:
 - the figures in :mod:`peginhole.plotting.search`, the Markdown tables by
   :func:`peginhole.plotting.markdown_table`.
 
-This module holds the notebook's :class:`Config`, its stages (:func:`collect`, :func:`run_seed`)
-and the tables and claim values it reads from their results.
+This module holds the notebook's :class:`Config`, its stages (:func:`collect`,
+:func:`run_seed`, :func:`sensitivity`) and the tables and claim values it reads from their
+results.
 
 Units: SI at every function boundary (m, N, N m, s); the ``Config`` fields carry their unit in
 the name (``_mm``, ``_n``) because papermill parameters are literals a reader types.
@@ -25,15 +29,18 @@ the name (``_mm``, ``_n``) because papermill parameters are literals a reader ty
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
+from peginhole import stats
 from peginhole.config import NotebookConfig, ParameterError, bounded
 from peginhole.control.collection import collect_dataset, point_seed
 from peginhole.control.force_loop import MM, ForceLoop, PressSettings
-from peginhole.control.map_probe import MapProbe, filtered_sensor_noise
+from peginhole.control.map_probe import MapProbe
+from peginhole.control.measurement import MeasurementErrors, tilt_from_repeatability
 from peginhole.control.search import (
     STRATEGIES, MLPGuided, RandomWalk, SimSearch, Spiral, force_regulated, is_cycling, min_moves, run_search,
     search_hole,
@@ -41,6 +48,7 @@ from peginhole.control.search import (
 from peginhole.envs.insert import search_env
 from peginhole.learn import direction_mlp as dm
 from peginhole.progress import progress as with_progress
+from peginhole.sim.arm3d import TOP_STIFFNESS, PandaKinematics, SimSpec
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -51,14 +59,25 @@ class Config(NotebookConfig):
     seeds: int = bounded(5, 1, 20)
     """independent seeds 0..seeds-1; every rate is a mean over them with a 95% CI
 
-    Each trains its own MLP (split and initial weights) on the one collected dataset and runs
-    every search with its own sensor noise and random starts."""
-    collection_seed: int = bounded(0, 0, 10**6)
-    """seed of the training collection's sensor noise (the map collection uses the next one)"""
+    Each collects its own dataset (its own draws of the measurement-error model), trains its
+    own MLP on it (split and initial weights) and runs every search with its own errors and
+    random starts."""
     grid_half_range_mm: float = bounded(10.0, 0.5, 14.0)
     """half width of the square collection grid around the hole centre [mm] (paper: 10)"""
-    grid_spacing_mm: float = bounded(0.2, 0.1, 5.0)
-    """collection grid spacing [mm] (paper: 0.2, i.e. 101 x 101 points)"""
+    grid_spacing_mm: float = bounded(0.5, 0.1, 5.0)
+    """collection grid spacing [mm] (paper: 0.2; 0.5 where the learning curve has settled)"""
+    error_scale: float = bounded(1.0, 0.0, 4.0)
+    """magnitude of the measurement-error model in every collection and search (1: the model)"""
+    learning_curve_sizes: list[int] = bounded([150, 300, 600], 4, 100000)
+    """training-set sizes of the learning curve below the whole training split (subsets of it)"""
+    sensitivity_scales: list[float] = bounded([0.0, 0.5, 1.0, 2.0], 0.0, 4.0)
+    """error-model magnitudes of the sensitivity table (the primary verdicts use error_scale)"""
+    sensitivity_tops: list[float] = bounded([20000.0, 100000.0, 0.0], 0.0, 1e8)
+    """plate-top stiffness per contact point of the sensitivity table [N/m] (0: rigid)"""
+    sensitivity_seeds: int = bounded(2, 1, 20)
+    """seeds (each its own collection) per cell of the sensitivity table"""
+    sensitivity_spacing_mm: float = bounded(1.0, 0.1, 5.0)
+    """collection grid spacing of the sensitivity table [mm] (a multiple of grid_spacing_mm)"""
     force_target_n: float = bounded(5.0, 0.5, 40.0)
     """normal force the force loop holds during collection and search [N]
 
@@ -71,8 +90,6 @@ class Config(NotebookConfig):
     """eq. (1) damping B_d along z [N s/m] (authors' code: 800)"""
     settle_max_steps: int = bounded(40, 5, 1000)
     """cap on control periods (8 ms each) spent settling one grid point"""
-    ft_noise: bool = True
-    """F/T sensor noise, bias and drift model on (as a real sensor during collection)"""
     clearance_mm: float = bounded(1.0, 0.02, 5.0)
     """diametral peg-hole clearance [mm] (paper: 1 mm)"""
     peg_diameter_mm: float = bounded(30.0, 10.0, 40.0)
@@ -94,26 +111,32 @@ class Config(NotebookConfig):
     map_half_range_mm: float = bounded(12.0, 0.5, 14.0)
     """half width of the second collection, the recorded map the comparison reads [mm]
 
-    Its nodes are the search lattice (spacing = ``search_step_mm``), pressed with the sensor
-    noise off (the probe adds the sensor's noise at every reading); wider than the starts'
+    Its nodes are the search lattice (spacing = ``search_step_mm``), pressed with the error
+    model off (the probe adds the sensor's errors at every reading); wider than the starts'
     ±10 mm because searches wander."""
     slide_check: bool = True
     """also run Fig. 8's four searches with each move executed in contact (deviation 3)"""
     render_gif: bool = True
     """write an animated GIF of one search"""
 
-    QUICK: ClassVar[dict[str, Any]] = {"seeds": 1, "grid_half_range_mm": 2.0, "grid_spacing_mm": 0.5,
-                                       "map_half_range_mm": 2.0, "sim_starts": 0, "compare_starts": 8,
-                                       "compare_max_steps": 300, "max_search_steps": 30,
-                                       "fig8_offset_mm": 2.0, "slide_check": False, "render_gif": False}
+    QUICK: ClassVar[dict[str, Any]] = {"seeds": 1, "grid_half_range_mm": 2.0, "map_half_range_mm": 2.0,
+                                       "learning_curve_sizes": [20, 40], "sensitivity_scales": [0.0, 1.0],
+                                       "sensitivity_tops": [20000.0, 0.0], "sensitivity_seeds": 1,
+                                       "sim_starts": 0, "compare_starts": 8, "compare_max_steps": 300,
+                                       "max_search_steps": 30, "fig8_offset_mm": 2.0, "slide_check": False,
+                                       "render_gif": False}
 
     def check(self) -> None:
         for name, half in (("grid_spacing_mm", "grid_half_range_mm"), ("search_step_mm", "grid_half_range_mm"),
-                           ("search_step_mm", "map_half_range_mm")):
+                           ("search_step_mm", "map_half_range_mm"), ("sensitivity_spacing_mm", "grid_half_range_mm")):
             k = getattr(self, half) / getattr(self, name)
             if abs(k - round(k)) > 1e-6:
                 raise ParameterError(f"{name} = {getattr(self, name)!r} must divide "
                                      f"{half} = {getattr(self, half)!r} into whole steps")
+        k = self.sensitivity_spacing_mm / self.grid_spacing_mm
+        if abs(k - round(k)) > 1e-6:
+            raise ParameterError(f"sensitivity_spacing_mm = {self.sensitivity_spacing_mm!r} must be a whole "
+                                 f"multiple of grid_spacing_mm = {self.grid_spacing_mm!r}")
         if self.map_half_range_mm < self.grid_half_range_mm:
             raise ParameterError(f"map_half_range_mm = {self.map_half_range_mm!r} must cover the starts "
                                  f"(>= grid_half_range_mm = {self.grid_half_range_mm!r})")
@@ -124,6 +147,9 @@ class Config(NotebookConfig):
         if self.fig8_offset_mm > self.grid_half_range_mm:
             raise ParameterError(f"fig8_offset_mm = {self.fig8_offset_mm!r} must lie inside the grid "
                                  f"(<= grid_half_range_mm = {self.grid_half_range_mm!r})")
+        for top in self.sensitivity_tops:
+            if 0 < top < 1e2:
+                raise ParameterError(f"sensitivity_tops has {top!r}: a compliant top needs >= 1e2 N/m (0: rigid)")
 
     # ---------------------------------------------------------------- derived
     def press(self) -> PressSettings:
@@ -131,9 +157,16 @@ class Config(NotebookConfig):
                              steady_steps=self.steady_steps, damping_z=self.damping_z,
                              settle_max_steps=self.settle_max_steps)
 
-    def env_kwargs(self) -> dict:
-        return {"clearance_mm": self.clearance_mm, "peg_diameter_mm": self.peg_diameter_mm,
-                "ft_noise": self.ft_noise}
+    def errors(self, scale: float | None = None) -> MeasurementErrors:
+        """The measurement-error model at ``scale`` (default: ``error_scale``)."""
+        return MeasurementErrors(scale=self.error_scale if scale is None else float(scale))
+
+    def scene(self, top: float = TOP_STIFFNESS):
+        """The env factory of the search scene (:func:`search_env`) with the plate-top stiffness
+        ``top`` [N/m per contact point] (0: rigid); call it with ``sensor=...``."""
+        spec = None if top == TOP_STIFFNESS else SimSpec(top_stiffness=None if top == 0 else float(top))
+        return functools.partial(search_env, clearance_mm=self.clearance_mm, peg_diameter_mm=self.peg_diameter_mm,
+                                 sim_spec=spec)
 
     @property
     def fig8_starts(self) -> np.ndarray:
@@ -152,9 +185,10 @@ def random_starts(rng: np.random.Generator, n: int, half_range: float, step: flo
 
 
 def compare_strategies(seed: int, model, map_data: dm.DirectionDataset, map_spacing: float, starts: np.ndarray,
-                       *, step: float = 0.5 * MM, max_steps: int = 1500, max_offset: float = 25 * MM,
-                       progress: bool = True) -> dict:
-    """MLP vs Archimedean spiral vs random walk from the same ``starts`` [m], on a :class:`MapProbe`.
+                       *, errors: MeasurementErrors, step: float = 0.5 * MM, max_steps: int = 1500,
+                       max_offset: float = 25 * MM, progress: bool = True) -> dict:
+    """MLP vs Archimedean spiral vs random walk from the same ``starts`` [m], on a :class:`MapProbe`
+    that adds the sensor terms of ``errors`` (a fresh tare per search).
 
     The spiral's pitch equals its step (every point of the swept disc within about 0.35 mm of a
     visited point, inside the drop region); the random walk uses the MLP's four moves.
@@ -162,13 +196,15 @@ def compare_strategies(seed: int, model, map_data: dm.DirectionDataset, map_spac
     Returns ``{strategy: {"success": (n,), "steps": (n,), "reason": [...], "end": (n, 2)}}``.
     """
     rng = np.random.default_rng([int(seed), 7])
-    probe = MapProbe(map_data, map_spacing, rng)
+    probe = MapProbe(map_data, map_spacing, rng, errors)
     makers = {"MLP": lambda: MLPGuided(model, step), "spiral": lambda: Spiral(step),
               "random walk": lambda: RandomWalk(rng, step)}
     out = {}
     for name, make in makers.items():
-        res = [run_search(make(), probe, s, max_steps=max_steps, max_offset=max_offset)
-               for s in with_progress(starts, f"{name} (seed {seed})", disable=not progress, mininterval=2.0)]
+        res = []
+        for s in with_progress(starts, f"{name} (seed {seed})", disable=not progress, mininterval=2.0):
+            probe.reset()
+            res.append(run_search(make(), probe, s, max_steps=max_steps, max_offset=max_offset))
         out[name] = {"success": np.array([r.success for r in res]), "steps": np.array([r.steps for r in res]),
                      "reason": [r.reason for r in res], "end": np.array([r.trajectory[-1] for r in res])}
     return out
@@ -180,13 +216,14 @@ def train_seed(seed: int, dataset: dm.DirectionDataset) -> dm.DirectionModel:
     return dm.train_direction_mlp(dataset, seed=seed)
 
 
-def sim_searches(seed: int, model, starts: np.ndarray, *, press: PressSettings, env_kwargs: dict,
+def sim_searches(seed: int, model, starts: np.ndarray, *, press: PressSettings, scene, errors: MeasurementErrors,
                  step: float, max_steps: int, mode: str = "peck", progress: bool = True) -> list[SimSearch]:
-    """MLP searches in the 3D simulator from each of ``starts`` [m] (one env, reset per search)."""
-    env = search_env(**env_kwargs)
+    """MLP searches in the 3D simulator from each of ``starts`` [m] (one env from the factory
+    ``scene`` with the sensor of ``errors``, reset per search; each search meets ``errors``)."""
+    env = scene(sensor=errors.sensor_spec())
     try:
         return [search_hole(env, model, s, seed=point_seed(seed, 10_000 + i), press=press, step=step,
-                            max_steps=max_steps, mode=mode)
+                            max_steps=max_steps, mode=mode, errors=errors)
                 for i, s in enumerate(with_progress(starts, f"3D searches (seed {seed})", disable=not progress,
                                                 mininterval=2.0))]
     finally:
@@ -194,47 +231,214 @@ def sim_searches(seed: int, model, starts: np.ndarray, *, press: PressSettings, 
 
 
 # ----------------------------------------------------------------------------- notebook stages
-def collect(run, cfg: Config) -> tuple[dict, dict]:
-    """The expensive stage: the training collection on the paper's grid and the independent map
-    collection of the comparison, both cached (keyed by every parameter and seed) and saved
-    under ``run.data_path`` as ``.npz`` and ``.csv`` (see :meth:`DirectionDataset.save`)."""
+MAP_SEED = 1000  # collection seed of the map (its errors are off, so it decides nothing)
+
+
+def collect(run, cfg: Config) -> tuple[list[dict], dict]:
+    """The expensive stage: one training collection per seed (each its own session of the error
+    model at ``error_scale``) and the map collection of the comparison (error model off), all
+    cached (keyed by every parameter and seed) and saved under ``run.data_path``: seed 0's
+    training collection as ``01_search_mlp_dataset.npz`` and ``.csv``, the others as
+    ``01_search_mlp_dataset_seed<k>.npz``, the map as ``01_search_mlp_map.npz`` and ``.csv``
+    (see :meth:`DirectionDataset.save`)."""
     fn = run.memory.cache(collect_dataset, ignore=["n_jobs", "progress"])
     half = cfg.grid_half_range_mm * MM
-    train = fn(cfg.collection_seed, half, cfg.grid_spacing_mm * MM, cfg.press(), search_env,
-               cfg.env_kwargs(), n_jobs=cfg.n_jobs)
-    # the map: the search lattice, noise off (the probe adds the sensor noise at each reading)
-    probe_map = fn(cfg.collection_seed + 1, cfg.map_half_range_mm * MM, cfg.search_step_mm * MM, cfg.press(),
-                   search_env, {**cfg.env_kwargs(), "ft_noise": False}, n_jobs=cfg.n_jobs)
-    for name, part in (("dataset", train), ("map", probe_map)):
-        for ext in ("npz", "csv"):
-            part["dataset"].save(run.data_path(f"01_search_mlp_{name}.{ext}"))
+    train = [fn(seed, half, cfg.grid_spacing_mm * MM, cfg.press(), cfg.scene(), errors=cfg.errors(),
+                n_jobs=cfg.n_jobs) for seed in range(cfg.seeds)]
+    # the map: the search lattice, errors off (the probe adds the sensor's errors at each reading)
+    probe_map = fn(MAP_SEED, cfg.map_half_range_mm * MM, cfg.search_step_mm * MM, cfg.press(), cfg.scene(),
+                   errors=cfg.errors(0.0), n_jobs=cfg.n_jobs)
+    for seed, part in enumerate(train):
+        for ext in ("npz", "csv") if seed == 0 else ("npz",):
+            part["dataset"].save(run.data_path(dataset_file(seed, ext)))
+    for ext in ("npz", "csv"):
+        probe_map["dataset"].save(run.data_path(f"01_search_mlp_map.{ext}"))
     return train, probe_map
 
 
-def run_seed(seed: int, dataset: dm.DirectionDataset, map_data: dm.DirectionDataset, cfg_dict: dict) -> dict:
-    """Everything of one seed: train the MLP, Table-1 metrics, direction field, the four Fig 8
-    searches and ``sim_starts`` random searches in the 3D simulator, and the strategy comparison
-    on the map probe. ``cfg_dict`` is ``Config.as_dict()`` (plain values, for the cache key)."""
+def dataset_file(seed: int, ext: str = "npz") -> str:
+    """File name of seed ``seed``'s training collection under ``results/data/01_search_mlp/``."""
+    return f"01_search_mlp_dataset.{ext}" if seed == 0 else f"01_search_mlp_dataset_seed{seed}.{ext}"
+
+
+def true_labels(collection: dict) -> np.ndarray:
+    """Labels of a collection's presses by their offsets from the *true* hole centre."""
+    return dm.direction_labels(collection["true_xy"][:, 0], collection["true_xy"][:, 1])
+
+
+def run_seed(seed: int, dataset: dm.DirectionDataset, other: tuple | None, map_data: dm.DirectionDataset,
+             cfg_dict: dict) -> dict:
+    """Everything of one seed: train the MLP on its own collection, Table-1 metrics, the learning
+    curve, the accuracy on another seed's collection (``other`` = its features and true labels,
+    or None), the direction field, the four Fig 8 searches and ``sim_starts`` random searches in
+    the 3D simulator, and the strategy comparison on the map probe. ``cfg_dict`` is
+    ``Config.result_dict()`` (plain values, for the cache key)."""
     from peginhole.seeding import seed_everything
 
     cfg = Config(**cfg_dict)
     rng = seed_everything(seed)
     model = train_seed(seed, dataset)
     metrics = dm.evaluate(model, dataset, split="test")
+    sizes = [n for n in cfg.learning_curve_sizes if n < len(model.train_index)]
+    curve = {"sizes": sizes + [len(model.train_index)], "accuracy": dm.learning_curve(model, dataset, sizes)}
+    transfer = (dm.classification_metrics(other[1], model.predict_features(other[0])) if other is not None
+                else None)
     field_ = dm.direction_field(model, dataset, cfg.grid_spacing_mm * MM)
     half = cfg.grid_half_range_mm * MM
     step = cfg.search_step_mm * MM
+    errors = cfg.errors()
     sim_start = np.vstack([cfg.fig8_starts, random_starts(rng, cfg.sim_starts, half, step)])
-    searches = sim_searches(seed, model, sim_start, press=cfg.press(), env_kwargs=cfg.env_kwargs(),
+    searches = sim_searches(seed, model, sim_start, press=cfg.press(), scene=cfg.scene(), errors=errors,
                             step=step, max_steps=cfg.max_search_steps)
     starts = random_starts(rng, cfg.compare_starts, half, step)
-    comparison = compare_strategies(seed, model, map_data, step, starts, step=step,
+    comparison = compare_strategies(seed, model, map_data, step, starts, errors=errors, step=step,
                                     max_steps=cfg.compare_max_steps)
     # the map probe from the 3D simulator's own starts, MLP only, to check it against the simulator
-    check = compare_strategies(seed, model, map_data, step, sim_start, step=step,
+    check = compare_strategies(seed, model, map_data, step, sim_start, errors=errors, step=step,
                                max_steps=cfg.max_search_steps, progress=False)["MLP"]
-    return {"seed": seed, "model": model, "metrics": metrics, "field": field_, "sim_starts": sim_start,
-            "searches": searches, "starts": starts, "comparison": comparison, "map_check": check}
+    return {"seed": seed, "model": model, "metrics": metrics, "curve": curve, "transfer": transfer,
+            "field": field_, "sim_starts": sim_start, "searches": searches, "starts": starts,
+            "comparison": comparison, "map_check": check}
+
+
+# ----------------------------------------------------------------------------- the sensitivity table
+def subsample(collection: dict, spacing: float) -> dict:
+    """The presses of ``collection`` on the coarser grid of ``spacing`` [m] (a whole multiple of
+    its own): its dataset and true offsets at those nodes (every other draw of the session, so a
+    collection at ``spacing`` in distribution)."""
+    ds = collection["dataset"]
+    px, py = ds.column("Px"), ds.column("Py")
+    keep = np.flatnonzero((np.abs(px / spacing - np.round(px / spacing)) < 1e-6)
+                          & (np.abs(py / spacing - np.round(py / spacing)) < 1e-6))
+    return {"dataset": ds.subset(keep), "true_xy": collection["true_xy"][keep]}
+
+
+def sensitivity_cells(cfg: Config) -> list[dict]:
+    """The cells of the sensitivity table: every (plate top, error scale, seed), with the
+    collection seed each uses (0 for every seed at scale 0, where the collection draws nothing)."""
+    cells = []
+    for top in cfg.sensitivity_tops:
+        for scale in cfg.sensitivity_scales:
+            for seed in range(cfg.sensitivity_seeds):
+                cells.append({"top": float(top), "scale": float(scale), "seed": seed,
+                              "collection_seed": 0 if scale == 0 else seed})
+    return cells
+
+
+def sensitivity(run, cfg: Config, train: list[dict]) -> list[dict]:
+    """Held-out accuracy per cell of :func:`sensitivity_cells`, each on its own collection at
+    ``sensitivity_spacing_mm``; the cell of the primary scene and ``error_scale`` reuses the
+    primary collections of its seeds, subsampled (the same sessions). Returns the cells with
+    ``accuracy``, ``metrics`` and ``transfer`` (accuracy on the next seed's collection of the
+    cell, by its true labels; NaN with one seed and at 0x, where every session is the same)."""
+    fn = run.memory.cache(collect_dataset, ignore=["n_jobs", "progress"])
+    half, spacing = cfg.grid_half_range_mm * MM, cfg.sensitivity_spacing_mm * MM
+    data = {}
+    for c in sensitivity_cells(cfg):
+        key = (c["top"], c["scale"], c["collection_seed"])
+        if key in data:
+            continue
+        if c["top"] == TOP_STIFFNESS and c["scale"] == cfg.error_scale and c["collection_seed"] < len(train):
+            data[key] = subsample(train[c["collection_seed"]], spacing)
+        else:
+            data[key] = subsample(fn(c["collection_seed"], half, spacing, cfg.press(), cfg.scene(c["top"]),
+                                     errors=cfg.errors(c["scale"]), n_jobs=cfg.n_jobs), spacing)
+    calls = []
+    for c in sensitivity_cells(cfg):
+        own = data[(c["top"], c["scale"], c["collection_seed"])]
+        other = None
+        if c["scale"] > 0 and cfg.sensitivity_seeds > 1:  # at 0x every session is the same collection
+            nxt = data[(c["top"], c["scale"], (c["seed"] + 1) % cfg.sensitivity_seeds)]
+            other = (nxt["dataset"].features, true_labels(nxt))
+        calls.append({"seed": c["seed"], "dataset": own["dataset"], "other": other})
+    results = run.map_calls(run.cached(cell_fit), calls, desc="sensitivity cells")
+    return [{**c, **r} for c, r in zip(sensitivity_cells(cfg), results)]
+
+
+def cell_fit(seed: int, dataset: dm.DirectionDataset, other: tuple | None) -> dict:
+    """One cell of the sensitivity table: the classifier of ``seed``, its held-out metrics and
+    its accuracy on ``other`` (features, true labels; None: NaN)."""
+    model = train_seed(seed, dataset)
+    transfer = (float(np.mean(model.predict_features(other[0]) == other[1])) if other is not None
+                else float("nan"))
+    metrics = dm.evaluate(model, dataset, split="test")
+    return {"accuracy": metrics.accuracy, "metrics": metrics, "transfer": transfer}
+
+
+def _ci_text(values) -> str:
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return "n/a"
+    m, h = stats.mean_halfwidth(v[:, None])
+    return f"{m[0]:.3f}" if not np.isfinite(h[0]) else f"{m[0]:.3f} ± {h[0]:.3f}"
+
+
+def sensitivity_table(cells: list[dict], paper_accuracy: float, *, what: str = "accuracy") -> list[dict]:
+    """Rows per plate top, columns per error scale: mean held-out ``what`` (``accuracy`` or
+    ``transfer``) ± 95% CI half-width over the cell's seeds, beside the paper's accuracy."""
+    tops = list(dict.fromkeys(c["top"] for c in cells))
+    scales = list(dict.fromkeys(c["scale"] for c in cells))
+    rows = []
+    for top in tops:
+        row = {"plate top [N/m per point]": "rigid" if top == 0 else f"{top:.0e}"}
+        for scale in scales:
+            row[f"{scale:g}x"] = _ci_text([c[what] for c in cells if c["top"] == top and c["scale"] == scale])
+        row["paper"] = f"{paper_accuracy:.2f}"
+        rows.append(row)
+    return rows
+
+
+def worst_label_rows(cells: list[dict]) -> list[dict]:
+    """Per plate top and scale: the recall of each move, mean over seeds (which label the
+    simulated arm gets wrong)."""
+    out = []
+    for top in dict.fromkeys(c["top"] for c in cells):
+        for scale in dict.fromkeys(c["scale"] for c in cells):
+            sel = [c["metrics"] for c in cells if c["top"] == top and c["scale"] == scale]
+            rec = np.mean([m.recall for m in sel], axis=0)
+            out.append({"plate top": "rigid" if top == 0 else f"{top:.0e}", "scale": f"{scale:g}x",
+                        **{f"recall {n}": float(r) for n, r in zip(dm.LABEL_NAMES, rec)},
+                        "lowest": dm.LABEL_NAMES[int(np.argmin(rec))]})
+    return out
+
+
+# ----------------------------------------------------------------------------- the error model in the notebook
+def tilt_check(cfg: Config, offset_mm=(5.0, 5.0), repeatability: float = 0.1 * MM) -> dict:
+    """The per-press tilt the arm's repeatability gives at a press of the search scene (ideal
+    sensor): :func:`tilt_from_repeatability` on the Panda's flange Jacobian at the pressed
+    posture, beside the model's constants [rad]."""
+    env = cfg.scene()(sensor=None)
+    try:
+        ForceLoop(env, cfg.press()).touch_down(np.asarray(offset_mm, float) * MM, seed=0)
+        _, _, J = PandaKinematics(0.0).jacobian(env.sim.joint_positions())
+    finally:
+        env.close()
+    std = tilt_from_repeatability(J, repeatability, np.random.default_rng(0))
+    model = MeasurementErrors()
+    return {"from the Jacobian, about x [rad]": float(std[0]), "about y [rad]": float(std[1]),
+            "the model's, about x [rad]": model.tilt_x_rad, "about y [rad] ": model.tilt_y_rad}
+
+
+def session_rows(collection: dict, errors: MeasurementErrors) -> list[dict]:
+    """What one collection's session drew: the centre error, the sensor offset at its first and
+    last press (the drift since the tare), and the tilt the arm held at the presses."""
+    off, t = collection["sensor_offset"], collection["time"]
+    first, last = int(np.argmin(t)), int(np.argmax(t))
+    tilt = collection["tilt_measured"]
+    return [{"centre error [mm]": f"({collection['centre_error'][0] / MM:+.3f}, {collection['centre_error'][1] / MM:+.3f})",
+             "session [h]": float((t.max() - t.min()) / 3600),
+             "offset at first press Fx, Mx": f"{off[first, 0]:+.3f} N, {off[first, 3]:+.5f} N m",
+             "offset at last press Fx, Mx": f"{off[last, 0]:+.3f} N, {off[last, 3]:+.5f} N m",
+             "tilt held, std x, y [rad]": f"{tilt[:, 0].std():.1e}, {tilt[:, 1].std():.1e}",
+             "drawn, std x, y [rad]": f"{errors.tilt[0]:.1e}, {errors.tilt[1]:.1e}"}]
+
+
+def curve_rows(results: list[dict]) -> list[dict]:
+    """The learning curve: held-out accuracy per training-set size, mean ± 95% CI over seeds."""
+    sizes = results[0]["curve"]["sizes"]
+    acc = np.array([r["curve"]["accuracy"] for r in results])
+    return [{"training samples": n, "held-out accuracy": _ci_text(acc[:, i])} for i, n in enumerate(sizes)]
 
 
 def per_seed(results: list[dict], key: str) -> list:
@@ -319,10 +523,11 @@ def gif_frames(model, start, cfg: Config, *, seed: int = 0) -> tuple[SimSearch, 
     the path and the drop so far (:func:`peginhole.plotting.search.search_gif_frames`)."""
     from peginhole.plotting.search import search_gif_frames
 
-    env = search_env(**cfg.env_kwargs(), render=True)
+    errors = cfg.errors()
+    env = cfg.scene()(sensor=errors.sensor_spec(), render=True)
     try:
         res = search_hole(env, model, start, seed=point_seed(seed, 99_999), press=cfg.press(),
-                          step=cfg.search_step_mm * MM, max_steps=cfg.max_search_steps, render=True)
+                          step=cfg.search_step_mm * MM, max_steps=cfg.max_search_steps, errors=errors, render=True)
     finally:
         env.close()
     return res, search_gif_frames(res, res.frames, hole_radius=0.5 * cfg.clearance_mm * MM)
@@ -346,7 +551,7 @@ def moments_about_tip(wrench: np.ndarray, lever: float) -> np.ndarray:
     return np.column_stack([w[:, 3] - lever * w[:, 1], w[:, 4] + lever * w[:, 0]])
 
 
-def flat_press_rows(offsets: np.ndarray, *, press: PressSettings, env_kwargs: dict) -> list[dict]:
+def flat_press_rows(offsets: np.ndarray, cfg: Config) -> list[dict]:
     """Why a flat press does (or does not) carry the support's geometry: each offset [m] is
     pressed twice with the sensor noise off, on a rigid plate top and on the simulator's
     compliant one. Per press: the cosine between the moment about the tip, (-My, Mx), and the
@@ -355,14 +560,13 @@ def flat_press_rows(offsets: np.ndarray, *, press: PressSettings, env_kwargs: di
     ``K (commanded - measured TCP pose)`` with ``K = Lambda w^2`` (a rigid contact cannot
     move the peg, so the sensor reads what the servo spring pushes with); the share of the
     normal force on the most loaded contact point; the top's penetration [µm]."""
-    from peginhole.sim.arm3d import SimSpec
     from peginhole.sim.rotations import matrix_to_rotvec
 
     rows = []
-    for label, spec in (("rigid", SimSpec(top_stiffness=None)), ("compliant", SimSpec())):
-        env = search_env(**{**env_kwargs, "ft_noise": False}, sim_spec=spec)
+    for label, top in (("rigid", 0.0), ("compliant", TOP_STIFFNESS)):
+        env = cfg.scene(top)(sensor=None)
         try:
-            loop = ForceLoop(env, press)
+            loop = ForceLoop(env, cfg.press())
             for off in np.atleast_2d(np.asarray(offsets, float)):
                 info = loop.touch_down(off, seed=0)
                 sim = env.sim
@@ -383,11 +587,11 @@ def flat_press_rows(offsets: np.ndarray, *, press: PressSettings, env_kwargs: di
     return rows
 
 
-def servo_stiffness_summary(env_kwargs: dict) -> dict:
+def servo_stiffness_summary(cfg: Config) -> dict:
     """The joint servo's Cartesian stiffness at a flat press beside the hole (the search scene):
     the z-tilt couplings K_rx,z / K_zz and K_ry,z / K_zz [m], K_zz [N/m] and the tilt
     stiffnesses K_rx,rx, K_ry,ry [N m/rad]."""
-    env = search_env(**{**env_kwargs, "ft_noise": False})
+    env = cfg.scene()(sensor=None)
     try:
         ForceLoop(env).touch_down(np.array([5.0, 5.0]) * MM, seed=0)
         K = env.sim.cartesian_stiffness()
@@ -450,7 +654,7 @@ def map_check_rows(results: list[dict]) -> list[dict]:
              if both.any() else float("nan")}]
 
 
-def map_reading_residuals(results: list[dict], map_data: dm.DirectionDataset, step: float,
+def map_reading_residuals(results: list[dict], map_data: dm.DirectionDataset, step: float, errors: MeasurementErrors,
                           ring: float = 2.0 * MM, level: float = 0.2 * MM) -> dict:
     """Live readings of the 3D-simulator searches against the map's node at the same commanded
     position, pooled over seeds, on the flat plate only (as in :func:`force_regulated`: more than
@@ -459,11 +663,11 @@ def map_reading_residuals(results: list[dict], map_data: dm.DirectionDataset, st
     the map reproduces).
 
     Returns ``readings`` (count), ``median`` and ``p95`` ``(6,)`` of |live - map| [N, N m], and
-    ``noise`` ``(6,)``, the std of the sensor's filtered white noise (a live reading and the
-    noise-free map node would differ by about ``0.67 * noise`` in the median if the map were
-    the live press exactly).
+    ``noise`` ``(6,)``, the reading noise of ``errors`` (a live reading and the error-free map
+    node would differ by about ``0.67 * noise`` in the median if the map were the live press
+    exactly and the tare's residual and drift were nil).
     """
-    probe = MapProbe(map_data, step, np.random.default_rng(0), noise=np.zeros(6))
+    probe = MapProbe(map_data, step, np.random.default_rng(0), MeasurementErrors(scale=0.0))
     diffs = []
     for r in results:
         for s in r["searches"]:
@@ -473,7 +677,7 @@ def map_reading_residuals(results: list[dict], map_data: dm.DirectionDataset, st
     d = np.abs(np.array(diffs).reshape(-1, 6))
     empty = np.full(6, np.nan)
     return {"readings": len(d), "median": np.median(d, axis=0) if len(d) else empty,
-            "p95": np.percentile(d, 95, axis=0) if len(d) else empty, "noise": filtered_sensor_noise()}
+            "p95": np.percentile(d, 95, axis=0) if len(d) else empty, "noise": errors.reading_noise}
 
 
 def sim_failure_rows(results: list[dict]) -> list[dict]:
@@ -491,8 +695,9 @@ def sim_failure_rows(results: list[dict]) -> list[dict]:
 
 
 def trained_model(seed: int = 0, *, quick: bool = False, out_dir: str = "") -> dm.DirectionModel:
-    """The classifier of seed ``seed`` trained on the dataset this notebook saved
-    (``<results>/data/01_search_mlp/01_search_mlp_dataset.npz``), for other notebooks.
+    """The classifier of seed ``seed`` trained on the collection of that seed this notebook saved
+    (``<results>/data/01_search_mlp/`` + :func:`dataset_file`), for other notebooks: the same
+    model as the notebook's seed ``seed``.
 
     Example (the entire process of notebook 02)::
 
@@ -500,13 +705,13 @@ def trained_model(seed: int = 0, *, quick: bool = False, out_dir: str = "") -> d
         from peginhole.envs.insert import search_env
 
         model = search_mlp.trained_model(0)
-        env = search_env()
+        env = search_env()  # the sensor of the error model at 1x
         result = search_hole(env, model, np.array([4e-3, -3e-3]), seed=1)
         # result.success -> the peg is in the hole, the force loop settled; insert from here
     """
     from peginhole import paths
 
-    path = paths.results_dir(quick, out_dir) / "data" / "01_search_mlp" / "01_search_mlp_dataset.npz"
+    path = paths.results_dir(quick, out_dir) / "data" / "01_search_mlp" / dataset_file(seed)
     if not path.exists():
         raise ParameterError(f"{path} does not exist: run notebook 01 first "
                              "(python -m peginhole reproduce --only 01)")

@@ -13,6 +13,7 @@ This module holds everything of that pipeline that needs no simulator:
 - :class:`DirectionDataset` -- the sample table, validated, saved as ``.npz`` or ``.csv``;
 - :func:`train_direction_mlp` -- the classifier with a stratified held-out split;
 - :func:`evaluate` -- Table 1 (per-label precision / recall / F1), accuracy, confusion matrix;
+- :func:`learning_curve` -- held-out accuracy against the size of the training set;
 - :func:`direction_field` -- predicted labels laid out on the collection grid.
 
 Units are SI throughout: forces [N], moments [N m], positions [m].
@@ -454,6 +455,13 @@ def train_direction_mlp(dataset: DirectionDataset, *, seed: int,
         index, test_size=settings.test_fraction, stratify=dataset.labels, random_state=split_seed)
     train_index.sort()
     test_index.sort()
+    pipeline = _fit(dataset.features[train_index], dataset.labels[train_index], net_seed, settings)
+    train_index.setflags(write=False)
+    test_index.setflags(write=False)
+    return DirectionModel(pipeline, train_index, test_index, settings, int(seed), dataset.digest())
+
+
+def _fit(features: np.ndarray, labels: np.ndarray, net_seed: int, settings: MLPSettings):
     mlp = MLPClassifier(hidden_layer_sizes=tuple(int(h) for h in settings.hidden_layer_sizes),
                         activation=settings.activation, solver=settings.solver,
                         alpha=settings.alpha, learning_rate_init=settings.learning_rate_init,
@@ -463,10 +471,36 @@ def train_direction_mlp(dataset: DirectionDataset, *, seed: int,
     with warnings.catch_warnings():
         # reaching max_iter is reported through n_iter_ on the model, not as a warning
         warnings.simplefilter("ignore", ConvergenceWarning)
-        pipeline.fit(dataset.features[train_index], dataset.labels[train_index])
-    train_index.setflags(write=False)
-    test_index.setflags(write=False)
-    return DirectionModel(pipeline, train_index, test_index, settings, int(seed), dataset.digest())
+        pipeline.fit(features, labels)
+    return pipeline
+
+
+def learning_curve(model: DirectionModel, dataset: DirectionDataset, sizes: Sequence[int]) -> np.ndarray:
+    """Held-out accuracy against training-set size: ``model``'s settings refitted on nested
+    random subsets of its training split (``sizes`` samples each, the same initial weights),
+    each evaluated on its held-out split; the last entry is ``model``'s own accuracy (the whole
+    training split). Returns ``(len(sizes) + 1,)`` accuracies.
+
+    The subsets are drawn from ``model.seed`` (a third child seed beside the split's and the
+    weights'), so the curve is as reproducible as the model.
+    """
+    if dataset.digest() != model.data_digest:
+        raise ParameterError("dataset must be the one the model was trained on")
+    sizes = [int(n) for n in sizes]
+    n_train = len(model.train_index)
+    if any(n < N_LABELS or n >= n_train for n in sizes):
+        raise ParameterError(f"sizes = {sizes} must lie in [{N_LABELS}, {n_train}) (the training split has "
+                             f"{n_train} samples)")
+    _, net_seed, subset_seed = spawn_seeds(model.seed, 3)
+    order = np.random.default_rng(subset_seed).permutation(model.train_index)
+    x_test, y_test = dataset.features[model.test_index], dataset.labels[model.test_index]
+    out = []
+    for n in sizes:
+        pick = order[:n]
+        fit = _fit(dataset.features[pick], dataset.labels[pick], net_seed, model.settings)
+        out.append(float(np.mean(fit.predict(x_test) == y_test)))
+    out.append(float(np.mean(model.predict_features(x_test) == y_test)))
+    return np.array(out)
 
 
 # ----------------------------------------------------------------------------- metrics
@@ -637,5 +671,5 @@ __all__ = [
     "DirectionMetrics", "DirectionModel", "FEATURES", "LABEL_NAMES", "LEFT", "MLPSettings",
     "N_LABELS", "RIGHT", "UP", "WRENCH_FEATURE_INDEX",
     "classification_metrics", "direction_field", "direction_labels", "evaluate", "grid_offsets",
-    "train_direction_mlp",
+    "learning_curve", "train_direction_mlp",
 ]

@@ -372,12 +372,52 @@ def comparison_figure(results: list[dict], cfg):
     return fig
 
 
+def learning_curve_figure(results: list[dict], paper_accuracy: float):
+    """Held-out accuracy against training-set size (mean and 95% CI over seeds, dots per seed),
+    beside the paper's accuracy; ``results`` are notebook 01's per-seed results (``curve``)."""
+    sizes = np.asarray(results[0]["curve"]["sizes"], float)
+    acc = np.array([r["curve"]["accuracy"] for r in results])
+    fig, ax = plt.subplots(figsize=(6.2, 3.6), constrained_layout=True)
+    m, h = mean_ci(acc)
+    ax.errorbar(sizes, m, yerr=h, marker="o", capsize=3, label=f"ours ({len(results)} seeds, 95% CI)")
+    for row in acc:
+        ax.plot(sizes, row, "k.", ms=3, alpha=0.5)
+    ax.axhline(paper_accuracy, color="0.5", ls="--", label=f"paper ({paper_accuracy:.2f}, 10 201 samples)")
+    ax.set_xscale("log")
+    ax.set_xlabel("training samples")
+    ax.set_ylabel("held-out accuracy")
+    ax.legend(frameon=False, fontsize=8, loc="lower right")
+    ax.set_title("learning curve (nested subsets of each seed's training split)", fontsize=10)
+    return fig
+
+
+def error_sensitivity_figure(cells: list[dict], paper_accuracy: float, primary_scale: float = 1.0):
+    """Held-out accuracy against the error model's magnitude, one line per plate-top stiffness
+    (mean and 95% CI over the cell's seeds), beside the paper's accuracy; the primary magnitude
+    is marked. ``cells`` are notebook 01's sensitivity cells (``top``, ``scale``, ``accuracy``)."""
+    fig, ax = plt.subplots(figsize=(6.2, 3.8), constrained_layout=True)
+    for i, top in enumerate(dict.fromkeys(c["top"] for c in cells)):
+        scales = list(dict.fromkeys(c["scale"] for c in cells if c["top"] == top))
+        acc = np.array([[c["accuracy"] for c in cells if c["top"] == top and c["scale"] == s] for s in scales])
+        m, h = mean_ci(acc.T)
+        name = "rigid top" if top == 0 else f"top {top:.0e} N/m per point"
+        ax.errorbar(scales, m, yerr=h, marker="o", capsize=3, color=f"C{i}", label=name)
+    ax.axhline(paper_accuracy, color="0.5", ls="--", label=f"paper ({paper_accuracy:.2f})")
+    ax.axvline(primary_scale, color="0.8", lw=3, zorder=0)
+    ax.set_xlabel("measurement-error model magnitude (1 = the model)")
+    ax.set_ylabel("held-out accuracy")
+    ax.legend(frameon=False, fontsize=8)
+    ax.set_title("accuracy over the error magnitude and the plate top", fontsize=10)
+    return fig
+
+
 @dataclass(frozen=True)
 class _Outcome:
     success: bool
     steps: int
 
 
-__all__ = ["LABEL_COLOURS", "QUADRANT_TITLES", "comparison_figure", "confusion_and_field_figure", "plot_confusion",
+__all__ = ["LABEL_COLOURS", "QUADRANT_TITLES", "comparison_figure", "confusion_and_field_figure",
+           "error_sensitivity_figure", "learning_curve_figure", "plot_confusion",
            "plot_direction_field", "plot_force_settling", "plot_outcomes_over_starts", "plot_search_trajectories",
            "plot_strategy_comparison", "plot_table1", "search_gif_frames"]

@@ -455,8 +455,14 @@ class InsertionSim:
         return -rigid / units.LENGTH_SCALE, -top / units.LENGTH_SCALE
 
     # ------------------------------------------------------------------ episode control
-    def reset(self, pos: np.ndarray, rot: np.ndarray, settle_steps: int = 20) -> None:
-        """Restore the initial world and place the TCP at ``pos``/``rot`` (must be contact-free)."""
+    def reset(self, pos: np.ndarray, rot: np.ndarray, settle_steps: int = 20,
+              sensor_offset: np.ndarray | None = None) -> None:
+        """Restore the initial world and place the TCP at ``pos``/``rot`` (must be contact-free).
+
+        The sensor is tared on the last samples of the settle, unless ``sensor_offset`` (6,)
+        [N, N m] is given: then it reads with exactly that offset and no tare (the offset an
+        earlier tare and the drift since have left, see :meth:`FTSensorModel.reset`).
+        """
         # restoreState keeps Bullet's persistent contact manifolds: a peg re-placed within the
         # contact breaking distance would start with the previous episode's points and warm-start
         # impulses (the same press read different wrenches after different histories). Moving
@@ -476,7 +482,7 @@ class InsertionSim:
         self.max_penetration = 0.0
         self.max_top_penetration = 0.0
         # the joint reaction is stale (last step of the previous episode) until we step
-        self.sensor.reset(np.zeros(6))
+        self.sensor.reset(np.zeros(6), offset=sensor_offset)
         raws = []
         for i in range(settle_steps):
             self._servo_substep(q, np.zeros(N_ARM))
@@ -485,7 +491,8 @@ class InsertionSim:
             raw = self.sensor.raw(self.true_wrench)
             if i >= settle_steps - self.sensor.spec.tare_samples:
                 raws.append(raw.copy())
-        self.sensor.tare(np.array(raws))
+        if sensor_offset is None:
+            self.sensor.tare(np.array(raws))
         self.wrench = self.sensor.value.copy()
 
     def _release_motors(self) -> None:

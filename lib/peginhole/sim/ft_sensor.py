@@ -1,11 +1,15 @@
 """A seeded model of a 6-axis wrist force/torque sensor: bias, drift, noise, low-pass, tare.
 
-The figures are of the order of an ATI Mini45 (SI-145-5) behind a NetBox, read at 1 kHz:
-resolution about 1/16 N in force and 1/752 Nm in torque. We model the noise as white
-Gaussian at the physics rate with the standard deviations below, an offset (bias) drawn
-per episode that a tare at reset removes up to the noise of its averaging window, a slow
+The default figures are of the order of an ATI Mini45 (SI-145-5) behind a NetBox, read at
+1 kHz: resolution about 1/16 N in force and 1/752 Nm in torque. We model the noise as white
+Gaussian at the physics rate with the standard deviations below, an offset (bias) drawn per
+episode that a tare at reset removes up to the noise of its averaging window, a slow
 random-walk drift, and the sensor's first-order low-pass filter. These are modelling
-choices, not a calibration of a particular sensor; ``docs/sim3d.md`` lists them.
+choices, not a calibration of a particular sensor; ``docs/sim3d.md`` lists them. The
+measurement-error model of the search (notebooks 01 and 02) sets its own figures
+(:class:`peginhole.control.measurement.MeasurementErrors`), hands an episode the offset a
+collection's single tare has left (``reset(..., offset=...)``) and lets the drift run on
+over the real time between presses (:meth:`FTSensorModel.idle`).
 
 The model is pure (no simulator inside): it is fed the true wrench each physics step.
 """
@@ -43,6 +47,15 @@ class FTSensorSpec:
             raise ParameterError(f"tare_samples = {self.tare_samples!r} must be >= 1")
 
 
+def filter_gain(cutoff_hz: float, dt: float) -> float:
+    """Std of one sample of the first-order low-pass ``y += a (x - y)`` per unit std of white
+    noise at its input, ``sqrt(a / (2 - a))`` with ``a = dt / (RC + dt)`` (1 without a filter)."""
+    if cutoff_hz == 0:
+        return 1.0
+    a = dt / (1.0 / (2 * math.pi * cutoff_hz) + dt)
+    return math.sqrt(a / (2 - a))
+
+
 class FTSensorModel:
     """Noise + bias + drift + low-pass of a 6-axis F/T sensor, with tare.
 
@@ -66,16 +79,35 @@ class FTSensorModel:
         self._alpha = 1.0 if spec.cutoff_hz == 0 else dt / (1.0 / (2 * math.pi * spec.cutoff_hz) + dt)
         self.reset(np.zeros(6))
 
-    def reset(self, true_wrench: np.ndarray) -> None:
-        """New episode: draw a fresh offset, start the filter at the current wrench, tare."""
+    def reset(self, true_wrench: np.ndarray, offset: np.ndarray | None = None) -> None:
+        """New episode: start the filter at the current wrench, clear the tare.
+
+        Without ``offset`` a fresh offset is drawn (the episode's owner then tares it away);
+        with ``offset`` (6,) [N, N m] the sensor carries exactly that offset and is not to be
+        tared: what an earlier tare and the drift since then have left (a collection's one
+        tare, :class:`peginhole.control.measurement.MeasurementErrors`).
+        """
         s = self.spec
-        if self.enabled:
+        if offset is not None:
+            self.bias = np.array(offset, float).reshape(6)
+        elif self.enabled:
             sd = np.array([s.bias_force] * 3 + [s.bias_torque] * 3)
             self.bias = self.rng.normal(0.0, 1.0, 6) * sd
         else:
             self.bias = np.zeros(6)
         self._y = np.asarray(true_wrench, float) + self.bias
         self.tare_offset = np.zeros(6)
+
+    def idle(self, seconds: float) -> None:
+        """Let the drift run for ``seconds`` [s] without samples (the real time between two
+        readings that the simulation does not step through, e.g. a robot's move)."""
+        if not (math.isfinite(seconds) and seconds >= 0):
+            raise ParameterError(f"seconds = {seconds!r} must be a finite number >= 0")
+        if self.enabled and seconds > 0:
+            step = self._drift * math.sqrt(seconds / self.dt)
+            drift = step * self.rng.normal(0.0, 1.0, 6)
+            self.bias = self.bias + drift
+            self._y = self._y + drift
 
     def raw(self, true_wrench: np.ndarray) -> np.ndarray:
         """One sample of the filtered reading before tare (advances drift and filter)."""
