@@ -64,9 +64,11 @@ def test_a_tare_removes_only_the_offset_at_its_time():
     reading = s.update(np.zeros(6)).copy()
     np.testing.assert_allclose(reading, s.bias - at_tare, atol=1e-15)
     assert np.all(np.abs(reading[:3]) > 1e-3)  # an hour's drift is not removed by the old tare
-    # a second tare removes the offset at its own time only
+    # a second tare removes the offset at its own time only: the next sample reads one step's drift
     s.tare(np.array([s.raw(np.zeros(6)).copy()]))
-    np.testing.assert_allclose(s.update(np.zeros(6)), 0.0, atol=1e-15)
+    at_second = s.bias.copy()
+    np.testing.assert_allclose(s.value, 0.0, atol=1e-15)
+    np.testing.assert_allclose(s.update(np.zeros(6)), s.bias - at_second, atol=1e-15)
 
 
 def test_an_episode_handed_an_offset_reads_with_it_and_is_not_tared():

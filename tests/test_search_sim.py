@@ -227,7 +227,7 @@ def test_config_rules_are_one_line_errors():
         sm.Config.create(search_step_mm=0.3)
     with pytest.raises(ParameterError, match="map_half_range_mm = 8.0 must cover the starts"):
         sm.Config.create(map_half_range_mm=8.0)
-    assert sm.Config.create().grid_spacing_mm == 0.2  # the paper's grid at the full budget
+    assert sm.Config.create().grid_spacing_mm == 0.5  # where the learning curve has settled (paper: 0.2)
     with pytest.raises(ParameterError, match="seeds"):
         sm.Config.create(seeds=0)
     quick = sm.Config.create(quick=True)
@@ -247,7 +247,7 @@ def test_map_reading_residuals_compare_flat_plate_readings_only():
     traj = [np.array([3.0, 3.0]) * MM, np.array([3.0, 2.5]) * MM, np.array([0.5, 0.0]) * MM]
     live = [node[(3.0, 3.0)] + 0.1, node[(3.0, 2.5)] - 0.1, node[(0.5, 0.0)] + 50.0]  # last: near the hole
     search = SimpleNamespace(trajectory=traj, wrenches=live, drops=[0.0, 0.0, 3.2 * MM])
-    res = sm.map_reading_residuals([{"searches": [search]}], ds, 0.5 * MM)
+    res = sm.map_reading_residuals([{"searches": [search]}], ds, 0.5 * MM, MeasurementErrors())
     assert res["readings"] == 2
     np.testing.assert_allclose(res["median"], 0.1, atol=1e-9)
     assert res["noise"].shape == (6,)
