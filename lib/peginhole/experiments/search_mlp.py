@@ -37,7 +37,7 @@ import numpy as np
 
 from peginhole import stats
 from peginhole.config import NotebookConfig, ParameterError, bounded
-from peginhole.control.collection import collect_dataset, point_seed
+from peginhole.control.collection import collect_dataset, point_seed, subsample, true_labels
 from peginhole.control.force_loop import MM, ForceLoop, PressSettings
 from peginhole.control.map_probe import MapProbe
 from peginhole.control.measurement import MeasurementErrors, tilt_from_repeatability
@@ -261,11 +261,6 @@ def dataset_file(seed: int, ext: str = "npz") -> str:
     return f"01_search_mlp_dataset.{ext}" if seed == 0 else f"01_search_mlp_dataset_seed{seed}.{ext}"
 
 
-def true_labels(collection: dict) -> np.ndarray:
-    """Labels of a collection's presses by their offsets from the *true* hole centre."""
-    return dm.direction_labels(collection["true_xy"][:, 0], collection["true_xy"][:, 1])
-
-
 def run_seed(seed: int, dataset: dm.DirectionDataset, other: tuple | None, map_data: dm.DirectionDataset,
              cfg_dict: dict) -> dict:
     """Everything of one seed: train the MLP on its own collection, Table-1 metrics, the learning
@@ -302,17 +297,6 @@ def run_seed(seed: int, dataset: dm.DirectionDataset, other: tuple | None, map_d
 
 
 # ----------------------------------------------------------------------------- the sensitivity table
-def subsample(collection: dict, spacing: float) -> dict:
-    """The presses of ``collection`` on the coarser grid of ``spacing`` [m] (a whole multiple of
-    its own): its dataset and true offsets at those nodes (every other draw of the session, so a
-    collection at ``spacing`` in distribution)."""
-    ds = collection["dataset"]
-    px, py = ds.column("Px"), ds.column("Py")
-    keep = np.flatnonzero((np.abs(px / spacing - np.round(px / spacing)) < 1e-6)
-                          & (np.abs(py / spacing - np.round(py / spacing)) < 1e-6))
-    return {"dataset": ds.subset(keep), "true_xy": collection["true_xy"][keep]}
-
-
 def sensitivity_cells(cfg: Config) -> list[dict]:
     """The cells of the sensitivity table: every (plate top, error scale, seed), with the
     collection seed each uses (0 for every seed at scale 0, where the collection draws nothing)."""
@@ -418,20 +402,6 @@ def tilt_check(cfg: Config, offset_mm=(5.0, 5.0), repeatability: float = 0.1 * M
     model = MeasurementErrors()
     return {"from the Jacobian, about x [rad]": float(std[0]), "about y [rad]": float(std[1]),
             "the model's, about x [rad]": model.tilt_x_rad, "about y [rad] ": model.tilt_y_rad}
-
-
-def session_rows(collection: dict, errors: MeasurementErrors) -> list[dict]:
-    """What one collection's session drew: the centre error, the sensor offset at its first and
-    last press (the drift since the tare), and the tilt the arm held at the presses."""
-    off, t = collection["sensor_offset"], collection["time"]
-    first, last = int(np.argmin(t)), int(np.argmax(t))
-    tilt = collection["tilt_measured"]
-    return [{"centre error [mm]": f"({collection['centre_error'][0] / MM:+.3f}, {collection['centre_error'][1] / MM:+.3f})",
-             "session [h]": float((t.max() - t.min()) / 3600),
-             "offset at first press Fx, Mx": f"{off[first, 0]:+.3f} N, {off[first, 3]:+.5f} N m",
-             "offset at last press Fx, Mx": f"{off[last, 0]:+.3f} N, {off[last, 3]:+.5f} N m",
-             "tilt held, std x, y [rad]": f"{tilt[:, 0].std():.1e}, {tilt[:, 1].std():.1e}",
-             "drawn, std x, y [rad]": f"{errors.tilt[0]:.1e}, {errors.tilt[1]:.1e}"}]
 
 
 def curve_rows(results: list[dict]) -> list[dict]:
