@@ -775,8 +775,10 @@ claims:
       "The average accuracy of the four labels was 79%". Read as accuracy on held-out data;
       the mean of Table 1's recalls (balanced accuracy) is also 0.79, the mean precision
       0.795 and the mean F1 0.79, so the reading barely matters. The paper does not give its
-      train/test split. A simulated F/T signal without sensor noise may well give a higher
-      accuracy; that would be a difference of the simulator and is reported as such.
+      train/test split. Our measurement carries the error model of notebook 01, section 1 (F/T
+      noise with the robot's vibration, one tare per collection and its drift, a tilt per press,
+      the error of the estimated hole centre), and each seed collects its own data; accuracy over
+      the model's magnitude and the plate-top stiffness is in section 3.
   - id: p1.table1.precision_up
     notebook: "01"
     source: "Table 1"
@@ -784,6 +786,11 @@ claims:
     paper_value: 0.70
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.recall_up
     notebook: "01"
     source: "Table 1"
@@ -791,6 +798,11 @@ claims:
     paper_value: 0.80
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.f1_up
     notebook: "01"
     source: "Table 1"
@@ -798,6 +810,11 @@ claims:
     paper_value: 0.74
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.precision_down
     notebook: "01"
     source: "Table 1"
@@ -805,6 +822,11 @@ claims:
     paper_value: 0.88
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.recall_down
     notebook: "01"
     source: "Table 1"
@@ -812,6 +834,11 @@ claims:
     paper_value: 0.91
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.f1_down
     notebook: "01"
     source: "Table 1"
@@ -819,6 +846,11 @@ claims:
     paper_value: 0.90
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.precision_left
     notebook: "01"
     source: "Table 1"
@@ -826,6 +858,11 @@ claims:
     paper_value: 0.77
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.recall_left
     notebook: "01"
     source: "Table 1"
@@ -833,6 +870,11 @@ claims:
     paper_value: 0.74
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.f1_left
     notebook: "01"
     source: "Table 1"
@@ -840,6 +882,11 @@ claims:
     paper_value: 0.75
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.precision_right
     notebook: "01"
     source: "Table 1"
@@ -847,6 +894,11 @@ claims:
     paper_value: 0.83
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.recall_right
     notebook: "01"
     source: "Table 1"
@@ -854,6 +906,11 @@ claims:
     paper_value: 0.71
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.table1.f1_right
     notebook: "01"
     source: "Table 1"
@@ -861,6 +918,11 @@ claims:
     paper_value: 0.76
     unit: fraction
     compare: {kind: close, tol: 0.1}
+    simulator: >-
+      which labels come out well or badly changes with the simulated plate top and the error
+      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
+      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
+      is the simulator's
   - id: p1.sec3a.contact_force_regulated
     notebook: "01"
     source: "Section III-A / Fig. 3"

@@ -7,7 +7,7 @@ import yaml
 import numpy as np
 
 from peginhole.ledger import (VERDICTS, Claim, Ledger, LedgerError, blocked_kendall_tau, collect,
-                              judge, load_claims, paired_differences, paper_value, summarize,
+                              judge, load_claims, paired_differences, paper_value, row, summarize,
                               trend_statistic, verdict, verdict_counts, write_report)
 
 CLAIMS = {
@@ -538,3 +538,21 @@ def test_a_claim_recorded_before_its_control_is_judged_again_when_the_control_is
     led.record("p3.fig5.cost_drops", [1.0, 1.0, 1.0])  # recorded again, it holds
     stored = json.loads(led.path.read_text())["claims"]["p3.fig8.no_convergence_100x"]
     assert stored["verdict"] == "reproduced", stored
+
+
+def test_a_claim_the_simulator_decides_says_so_beside_its_rule(tmp_path):
+    claims = {"claims": [
+        {"id": "p1.table1.recall_up", "notebook": "01", "source": "Table 1", "claim": "recall up",
+         "paper_value": 0.8, "unit": "fraction", "compare": {"kind": "close", "tol": 0.1},
+         "simulator": "the per-label pattern follows the arm's coupling"},
+        {"id": "p1.table1.accuracy", "notebook": "01", "source": "Table 1", "claim": "accuracy",
+         "paper_value": 0.79, "unit": "fraction", "compare": {"kind": "close", "tol": 0.1}}]}
+    path = tmp_path / "claims.yaml"
+    path.write_text(yaml.safe_dump(claims))
+    loaded = load_claims(path)
+    assert loaded["p1.table1.recall_up"].simulator == "the per-label pattern follows the arm's coupling"
+    assert loaded["p1.table1.accuracy"].simulator == ""
+    j = {"verdict": "reproduced", "rule": "mean inside the band", "mean": 0.8, "ci95": [0.79, 0.81], "n": 3}
+    assert row(loaded["p1.table1.recall_up"], None, j)["rule"] == (
+        "mean inside the band; decided by the simulator: the per-label pattern follows the arm's coupling")
+    assert row(loaded["p1.table1.accuracy"], None, j)["rule"] == "mean inside the band"

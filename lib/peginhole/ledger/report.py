@@ -101,9 +101,11 @@ def _ours_text(c: Claim, e: dict[str, Any] | None, j: dict[str, Any]) -> str:
 
 
 def row(c: Claim, e: dict[str, Any] | None, j: dict[str, Any]) -> dict[str, str]:
-    """One report row: the claim, the paper's value, ours, the verdict and its rule."""
+    """One report row: the claim, the paper's value, ours, the verdict and its rule (with the
+    claim's ``simulator`` reason, where the simulator decides it)."""
+    rule = j["rule"] + (f"; decided by the simulator: {c.simulator}" if c.simulator else "")
     return {"id": c.id, "claim": c.claim, "source": c.source, "paper": _paper_text(c),
-            "ours": _ours_text(c, e, j), "verdict": j["verdict"], "rule": j["rule"],
+            "ours": _ours_text(c, e, j), "verdict": j["verdict"], "rule": rule,
             "figure": (e or {}).get("figure", "")}
 
 

@@ -35,7 +35,7 @@ _COMPARE_FIELDS = {
     "trend": ({"kind", "over", "direction"}, {"conditions"}),
 }
 _CLAIM_FIELDS = {"id", "notebook", "source", "claim", "paper_value", "unit", "compare", "note",
-                 "role", "testable", "reason", "control", "computation"}
+                 "role", "testable", "reason", "control", "computation", "simulator"}
 
 
 class LedgerError(ValueError):
@@ -63,6 +63,9 @@ class Claim:
     """id of the claim whose success this claim is read against (its positive control)"""
     computation: str = ""
     """for paper_inconsistent: the computation from the paper's own numbers"""
+    simulator: str = ""
+    """non-empty: the verdict speaks about our simulator more than about the paper's method, and
+    this says why (shown beside the rule in the report)"""
 
     @property
     def paper(self) -> str:
@@ -125,7 +128,8 @@ def _load_claims_cached(path: str) -> tuple[tuple[str, Claim], ...]:
                 unit=str(raw.get("unit", "")), compare=dict(raw["compare"]),
                 note=str(raw.get("note", "")), role=str(raw.get("role", "reproduction")),
                 testable=raw.get("testable", True), reason=str(raw.get("reason", "")),
-                control=raw.get("control"), computation=str(raw.get("computation", "")))
+                control=raw.get("control"), computation=str(raw.get("computation", "")),
+                simulator=str(raw.get("simulator", "")))
         except (KeyError, TypeError) as exc:
             raise LedgerError(f"{path}: claim #{i} lacks field {exc}") from None
         _check_claim(claim, path)
