@@ -14,6 +14,7 @@ from peginhole.control import collection, map_probe, search
 from peginhole.control import force_loop as fl
 from peginhole.control.measurement import MeasurementErrors
 from peginhole.envs.insert import search_env
+from peginhole.experiments import press_wrench
 from peginhole.experiments import search_mlp as sm
 from peginhole.learn import direction_mlp as dm
 
@@ -40,7 +41,7 @@ def test_moment_about_the_tip_points_away_from_the_hole_in_every_quadrant(quiet_
         info = loop.touch_down(2 * MM * q, seed=0)
         assert loop.settled
         assert abs(info["wrench"][2] - loop.press.force_target) <= loop.press.force_band
-        m_tip = sm.moments_about_tip(loop.wrench, quiet_env.sim.tcp_offset)[0]
+        m_tip = press_wrench.moments_about_tip(loop.wrench, quiet_env.sim.tcp_offset)[0]
         v = np.array([-m_tip[1], m_tip[0]])
         cos = v @ q / (np.linalg.norm(v) * np.linalg.norm(q))
         assert cos > 0.3, f"quadrant {q}: moment direction {v} is not along the offset (cos {cos:.2f})"
@@ -75,7 +76,7 @@ def test_mean_moment_signs_over_each_quadrant_point_towards_the_hole():
                                      progress=False)
     ds = out["dataset"]
     inside = np.hypot(ds.column("Px"), ds.column("Py")) <= 0.5 * 1.0 * MM  # peg within the 1 mm clearance
-    rows = sm.quadrant_moment_table(ds.subset(np.flatnonzero(~inside)))
+    rows = press_wrench.quadrant_moment_table(ds.subset(np.flatnonzero(~inside)))
     assert [r["samples"] for r in rows] == [25] * 4
     for r in rows:
         assert r["tip signs match"], r
@@ -162,7 +163,7 @@ def test_moments_about_the_tip_remove_the_lever_of_a_force_at_the_tip():
     f = np.array([1.5, -2.0, 5.0])  # [N] at the tip
     r = np.array([0.0, 0.0, -lever])  # sensor origin -> tip
     sensor = np.concatenate([f, np.cross(r, f)])
-    np.testing.assert_allclose(sm.moments_about_tip(sensor, lever), [[0.0, 0.0]], atol=1e-15)
+    np.testing.assert_allclose(press_wrench.moments_about_tip(sensor, lever), [[0.0, 0.0]], atol=1e-15)
 
 
 def test_map_probe_adds_the_error_models_reading_noise_and_a_tare_per_search():
@@ -227,7 +228,10 @@ def test_config_rules_are_one_line_errors():
         sm.Config.create(search_step_mm=0.3)
     with pytest.raises(ParameterError, match="map_half_range_mm = 8.0 must cover the starts"):
         sm.Config.create(map_half_range_mm=8.0)
-    assert sm.Config.create().grid_spacing_mm == 0.5  # where the learning curve has settled (paper: 0.2)
+    with pytest.raises(ParameterError, match="paper_grid_spacing_mm = 0.3 must divide grid_half_range_mm"):
+        sm.Config.create(paper_grid_spacing_mm=0.3)
+    assert sm.Config.create(paper_grid_spacing_mm=0.0).paper_grid_spacing_mm == 0.0  # 0: no paper-grid collection
+    assert sm.Config.create().paper_grid_spacing_mm == 0.2  # the paper's grid, beside the coarser per-seed ones
     with pytest.raises(ParameterError, match="seeds"):
         sm.Config.create(seeds=0)
     quick = sm.Config.create(quick=True)

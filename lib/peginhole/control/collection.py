@@ -149,18 +149,20 @@ def true_labels(collection: dict) -> np.ndarray:
 
 def subsample(collection: dict, spacing: float) -> dict:
     """The presses of ``collection`` on the coarser grid of ``spacing`` [m] (a whole multiple of
-    its own): its dataset and true offsets at those nodes (every other draw of the session, so a
-    collection at ``spacing`` in distribution)."""
+    its own): its dataset, true offsets and measured tool tilts at those nodes (every other
+    draw of the session, so a collection at ``spacing`` in distribution)."""
     ds = collection["dataset"]
     px, py = ds.column("Px"), ds.column("Py")
     keep = np.flatnonzero((np.abs(px / spacing - np.round(px / spacing)) < 1e-6)
                           & (np.abs(py / spacing - np.round(py / spacing)) < 1e-6))
-    return {"dataset": ds.subset(keep), "true_xy": collection["true_xy"][keep]}
+    return {"dataset": ds.subset(keep), "true_xy": collection["true_xy"][keep],
+            "tilt_measured": collection["tilt_measured"][keep]}
 
 
 def session_rows(collection: dict, errors: MeasurementErrors) -> list[dict]:
     """What one collection's session drew: the centre error, the sensor offset at its first and
-    last press (the drift since the tare), and the tilt the arm held at the presses."""
+    last press (the drift since the tare), the tool tilt measured at the presses (the drawn
+    tilt and what the contact adds to it) beside the drawn one."""
     off, t = collection["sensor_offset"], collection["time"]
     first, last = int(np.argmin(t)), int(np.argmax(t))
     tilt = collection["tilt_measured"]
@@ -169,5 +171,5 @@ def session_rows(collection: dict, errors: MeasurementErrors) -> list[dict]:
              "session [h]": float((t.max() - t.min()) / 3600),
              "offset at first press Fx, Mx": f"{off[first, 0]:+.3f} N, {off[first, 3]:+.5f} N m",
              "offset at last press Fx, Mx": f"{off[last, 0]:+.3f} N, {off[last, 3]:+.5f} N m",
-             "tilt held, std x, y [rad]": f"{tilt[:, 0].std():.1e}, {tilt[:, 1].std():.1e}",
-             "drawn, std x, y [rad]": f"{errors.tilt[0]:.1e}, {errors.tilt[1]:.1e}"}]
+             "tilt measured at the press, std x, y [rad]": f"{tilt[:, 0].std():.1e}, {tilt[:, 1].std():.1e}",
+             "tilt drawn, std x, y [rad]": f"{errors.tilt[0]:.1e}, {errors.tilt[1]:.1e}"}]

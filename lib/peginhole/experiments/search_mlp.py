@@ -16,11 +16,13 @@ Mechanisms live elsewhere:
   (also the search of the entire-process notebook 02) and the measures of a search in
   :mod:`peginhole.control.search`;
 - the recorded-map probe of the many-start comparison in :mod:`peginhole.control.map_probe`;
+- what the wrench of a flat press carries (moments about the tip, the servo's stiffness, rigid
+  against compliant plate top) in :mod:`peginhole.experiments.press_wrench`;
 - the figures in :mod:`peginhole.plotting.search`, the Markdown tables by
   :func:`peginhole.plotting.markdown_table`.
 
 This module holds the notebook's :class:`Config`, its stages (:func:`collect`,
-:func:`run_seed`, :func:`sensitivity`) and the tables and claim values it reads from their
+:func:`run_seed`, :func:`sensitivity`, :func:`paper_grid`) and the tables and claim values it reads from their
 results.
 
 Units: SI at every function boundary (m, N, N m, s); the ``Config`` fields carry their unit in
@@ -65,16 +67,26 @@ class Config(NotebookConfig):
     grid_half_range_mm: float = bounded(10.0, 0.5, 14.0)
     """half width of the square collection grid around the hole centre [mm] (paper: 10)"""
     grid_spacing_mm: float = bounded(0.5, 0.1, 5.0)
-    """collection grid spacing [mm] (paper: 0.2; 0.5 where the learning curve has settled)"""
+    """collection grid spacing of every seed's collection [mm] (paper: 0.2)
+
+    Coarser than the paper's, for time: a collection at 0.2 mm is 10 201 presses, at 0.5 mm 1 681.
+    What the coarser grid costs is measured, not assumed: the learning curve of every seed and
+    one collection at ``paper_grid_spacing_mm``."""
     error_scale: float = bounded(1.0, 0.0, 4.0)
     """magnitude of the measurement-error model in every collection and search (1: the model)"""
     learning_curve_sizes: list[int] = bounded([150, 300, 600], 4, 100000)
     """training-set sizes of the learning curve below the whole training split (subsets of it)"""
     sensitivity_scales: list[float] = bounded([0.0, 0.5, 1.0, 2.0], 0.0, 4.0)
     """error-model magnitudes of the sensitivity table (the primary verdicts use error_scale)"""
-    sensitivity_tops: list[float] = bounded([20000.0, 100000.0, 0.0], 0.0, 1e8)
-    """plate-top stiffness per contact point of the sensitivity table [N/m] (0: rigid)"""
-    sensitivity_seeds: int = bounded(2, 1, 20)
+    paper_grid_spacing_mm: float = bounded(0.2, 0.0, 5.0)
+    """spacing of one more collection (seed 0, the error model at ``error_scale``) on the paper's
+    grid [mm], with its own learning curve up to its whole training split (0: none)"""
+    paper_grid_curve_sizes: list[int] = bounded([150, 300, 600, 1260, 2520, 5040], 4, 100000)
+    """training-set sizes of that collection's learning curve (subsets of its training split)"""
+    sensitivity_tops: list[float] = bounded([20000.0, 0.0], 0.0, 1e8)
+    """plate-top stiffness per contact point of the sensitivity table [N/m] (0: rigid): the
+    simulator's compliant top and a rigid one"""
+    sensitivity_seeds: int = bounded(3, 1, 20)
     """seeds (each its own collection) per cell of the sensitivity table"""
     sensitivity_spacing_mm: float = bounded(1.0, 0.1, 5.0)
     """collection grid spacing of the sensitivity table [mm] (a multiple of grid_spacing_mm)"""
@@ -120,7 +132,8 @@ class Config(NotebookConfig):
     """write an animated GIF of one search"""
 
     QUICK: ClassVar[dict[str, Any]] = {"seeds": 1, "grid_half_range_mm": 2.0, "map_half_range_mm": 2.0,
-                                       "learning_curve_sizes": [20, 40], "sensitivity_scales": [0.0, 1.0],
+                                       "learning_curve_sizes": [20, 40], "paper_grid_spacing_mm": 1.0,
+                                       "paper_grid_curve_sizes": [8], "sensitivity_scales": [0.0, 1.0],
                                        "sensitivity_tops": [20000.0, 0.0], "sensitivity_seeds": 1,
                                        "sim_starts": 0, "compare_starts": 8, "compare_max_steps": 300,
                                        "max_search_steps": 30, "fig8_offset_mm": 2.0, "slide_check": False,
@@ -128,7 +141,10 @@ class Config(NotebookConfig):
 
     def check(self) -> None:
         for name, half in (("grid_spacing_mm", "grid_half_range_mm"), ("search_step_mm", "grid_half_range_mm"),
-                           ("search_step_mm", "map_half_range_mm"), ("sensitivity_spacing_mm", "grid_half_range_mm")):
+                           ("search_step_mm", "map_half_range_mm"), ("sensitivity_spacing_mm", "grid_half_range_mm"),
+                           ("paper_grid_spacing_mm", "grid_half_range_mm")):
+            if getattr(self, name) == 0:  # only paper_grid_spacing_mm may be 0 (bounded)
+                continue
             k = getattr(self, half) / getattr(self, name)
             if abs(k - round(k)) > 1e-6:
                 raise ParameterError(f"{name} = {getattr(self, name)!r} must divide "
@@ -274,8 +290,7 @@ def run_seed(seed: int, dataset: dm.DirectionDataset, other: tuple | None, map_d
     rng = seed_everything(seed)
     model = train_seed(seed, dataset)
     metrics = dm.evaluate(model, dataset, split="test")
-    sizes = [n for n in cfg.learning_curve_sizes if n < len(model.train_index)]
-    curve = {"sizes": sizes + [len(model.train_index)], "accuracy": dm.learning_curve(model, dataset, sizes)}
+    curve = learning_curve(model, dataset, cfg.learning_curve_sizes)
     transfer = (dm.classification_metrics(other[1], model.predict_features(other[0])) if other is not None
                 else None)
     field_ = dm.direction_field(model, dataset, cfg.grid_spacing_mm * MM)
@@ -313,8 +328,9 @@ def sensitivity(run, cfg: Config, train: list[dict]) -> list[dict]:
     """Held-out accuracy per cell of :func:`sensitivity_cells`, each on its own collection at
     ``sensitivity_spacing_mm``; the cell of the primary scene and ``error_scale`` reuses the
     primary collections of its seeds, subsampled (the same sessions). Returns the cells with
-    ``accuracy``, ``metrics`` and ``transfer`` (accuracy on the next seed's collection of the
-    cell, by its true labels; NaN with one seed and at 0x, where every session is the same)."""
+    ``accuracy``, ``metrics``, ``transfer`` (accuracy on the next seed's collection of the
+    cell, by its true labels; NaN with one seed and at 0x, where every session is the same) and
+    ``tilt_std`` (2,) [rad] (the std of the tool tilt measured at the cell's presses)."""
     fn = run.memory.cache(collect_dataset, ignore=["n_jobs", "progress"])
     half, spacing = cfg.grid_half_range_mm * MM, cfg.sensitivity_spacing_mm * MM
     data = {}
@@ -335,8 +351,40 @@ def sensitivity(run, cfg: Config, train: list[dict]) -> list[dict]:
             nxt = data[(c["top"], c["scale"], (c["seed"] + 1) % cfg.sensitivity_seeds)]
             other = (nxt["dataset"].features, true_labels(nxt))
         calls.append({"seed": c["seed"], "dataset": own["dataset"], "other": other})
+    tilts = [data[(c["top"], c["scale"], c["collection_seed"])]["tilt_measured"].std(axis=0)
+             for c in sensitivity_cells(cfg)]
     results = run.map_calls(run.cached(cell_fit), calls, desc="sensitivity cells")
-    return [{**c, **r} for c, r in zip(sensitivity_cells(cfg), results)]
+    return [{**c, **r, "tilt_std": t} for c, r, t in zip(sensitivity_cells(cfg), results, tilts)]
+
+
+def paper_grid(run, cfg: Config) -> dict | None:
+    """One collection on the paper's grid (``paper_grid_spacing_mm``; seed 0's session, the error
+    model at ``error_scale``) and seed 0's classifier on it with its learning curve (sizes
+    ``paper_grid_curve_sizes`` below its whole training split), cached; the dataset is saved as
+    ``01_search_mlp_dataset_paper_grid.npz``. None if ``paper_grid_spacing_mm`` is 0."""
+    if cfg.paper_grid_spacing_mm == 0:
+        return None
+    fn = run.memory.cache(collect_dataset, ignore=["n_jobs", "progress"])
+    col = fn(0, cfg.grid_half_range_mm * MM, cfg.paper_grid_spacing_mm * MM, cfg.press(), cfg.scene(),
+             errors=cfg.errors(), n_jobs=cfg.n_jobs)
+    col["dataset"].save(run.data_path("01_search_mlp_dataset_paper_grid.npz"))
+    fit = run.cached(curve_fit)(0, col["dataset"], list(cfg.paper_grid_curve_sizes))
+    return {"collection": col, **fit}
+
+
+def curve_fit(seed: int, dataset: dm.DirectionDataset, sizes: list[int]) -> dict:
+    """The classifier of ``seed`` on ``dataset``, its held-out metrics and its learning curve at
+    the ``sizes`` below its whole training split (``{"sizes", "accuracy"}``, the last entry the
+    whole split)."""
+    model = train_seed(seed, dataset)
+    return {"metrics": dm.evaluate(model, dataset, split="test"), "curve": learning_curve(model, dataset, sizes)}
+
+
+def learning_curve(model: dm.DirectionModel, dataset: dm.DirectionDataset, sizes) -> dict:
+    """:func:`peginhole.learn.direction_mlp.learning_curve` at the ``sizes`` below the model's
+    whole training split: ``{"sizes": [..., whole split], "accuracy": (len,)}``."""
+    sizes = [int(n) for n in sizes if n < len(model.train_index)]
+    return {"sizes": sizes + [len(model.train_index)], "accuracy": dm.learning_curve(model, dataset, sizes)}
 
 
 def cell_fit(seed: int, dataset: dm.DirectionDataset, other: tuple | None) -> dict:
@@ -375,15 +423,18 @@ def sensitivity_table(cells: list[dict], paper_accuracy: float, *, what: str = "
 
 def worst_label_rows(cells: list[dict]) -> list[dict]:
     """Per plate top and scale: the recall of each move, mean over seeds (which label the
-    simulated arm gets wrong)."""
+    simulated arm gets wrong), and the std of the tool tilt measured at the presses (at 0x no
+    tilt is drawn: what the contact alone makes)."""
     out = []
     for top in dict.fromkeys(c["top"] for c in cells):
         for scale in dict.fromkeys(c["scale"] for c in cells):
             sel = [c["metrics"] for c in cells if c["top"] == top and c["scale"] == scale]
             rec = np.mean([m.recall for m in sel], axis=0)
+            tilt = np.mean([c["tilt_std"] for c in cells if c["top"] == top and c["scale"] == scale], axis=0)
             out.append({"plate top": "rigid" if top == 0 else f"{top:.0e}", "scale": f"{scale:g}x",
                         **{f"recall {n}": float(r) for n, r in zip(dm.LABEL_NAMES, rec)},
-                        "lowest": dm.LABEL_NAMES[int(np.argmin(rec))]})
+                        "lowest": dm.LABEL_NAMES[int(np.argmin(rec))],
+                        "tilt measured, std x, y [rad]": f"{tilt[0]:.1e}, {tilt[1]:.1e}"})
     return out
 
 
@@ -507,89 +558,6 @@ def gif_frames(model, start, cfg: Config, *, seed: int = 0) -> tuple[SimSearch, 
 def hole_radius(cfg: Config) -> float:
     """Hole radius [m] of the scene."""
     return 0.5 * (cfg.peg_diameter_mm + cfg.clearance_mm) * MM
-
-
-def sensor_to_tip(dataset: dm.DirectionDataset) -> float:
-    """Distance from the sensor origin to the peg tip centre [m] recorded with a collection."""
-    return float(dataset.meta["sensor_to_tip_m"])
-
-
-def moments_about_tip(wrench: np.ndarray, lever: float) -> np.ndarray:
-    """``(n, 2)`` moments ``[Mx, My]`` [N m] about the tip centre of a vertical tool, from sensor
-    readings ``(n, 6)`` about the sensor origin ``lever`` [m] above it: ``M - r x F``, ``r = -lever e_z``."""
-    w = np.atleast_2d(np.asarray(wrench, float))
-    return np.column_stack([w[:, 3] - lever * w[:, 1], w[:, 4] + lever * w[:, 0]])
-
-
-def flat_press_rows(offsets: np.ndarray, cfg: Config) -> list[dict]:
-    """Why a flat press does (or does not) carry the support's geometry: each offset [m] is
-    pressed twice with the sensor noise off, on a rigid plate top and on the simulator's
-    compliant one. Per press: the cosine between the moment about the tip, (-My, Mx), and the
-    offset (+1: the load sits on the crescent on the far side from the hole); the load centroid
-    about the tip, (-My, Mx) / Fz [mm]; the centroid that the joint servo's stiffness predicts,
-    ``K (commanded - measured TCP pose)`` with ``K = Lambda w^2`` (a rigid contact cannot
-    move the peg, so the sensor reads what the servo spring pushes with); the share of the
-    normal force on the most loaded contact point; the top's penetration [µm]."""
-    from peginhole.sim.rotations import matrix_to_rotvec
-
-    rows = []
-    for label, top in (("rigid", 0.0), ("compliant", TOP_STIFFNESS)):
-        env = cfg.scene(top)(sensor=None)
-        try:
-            loop = ForceLoop(env, cfg.press())
-            for off in np.atleast_2d(np.asarray(offsets, float)):
-                info = loop.touch_down(off, seed=0)
-                sim = env.sim
-                w = info["wrench_tcp"]
-                p, R = sim.tcp_pose()
-                push = -sim.cartesian_stiffness() @ np.concatenate(
-                    [sim.pos_cmd - p, matrix_to_rotvec(sim.rot_cmd @ R.T)])  # on the peg, about the TCP
-                cen, cen_k = np.array([-w[4], w[3]]) / w[2], np.array([-push[4], push[3]]) / push[2]
-                fn = np.array([c[2] for c in sim.contacts() if c[3] <= 0.0])
-                rows.append({"offset [mm]": f"({off[0] / MM:+.1f}, {off[1] / MM:+.1f})", "top": label,
-                             "cos(moment, offset)": float(cen @ off / (np.linalg.norm(cen) * np.linalg.norm(off))),
-                             "load centroid [mm]": f"({cen[0] / MM:+.1f}, {cen[1] / MM:+.1f})",
-                             "servo's prediction [mm]": f"({cen_k[0] / MM:+.1f}, {cen_k[1] / MM:+.1f})",
-                             "largest point's share": float(fn.max() / fn.sum()) if fn.sum() > 0 else float("nan"),
-                             "top penetration [µm]": float(sim.max_top_penetration * 1e6)})
-        finally:
-            env.close()
-    return rows
-
-
-def servo_stiffness_summary(cfg: Config) -> dict:
-    """The joint servo's Cartesian stiffness at a flat press beside the hole (the search scene):
-    the z-tilt couplings K_rx,z / K_zz and K_ry,z / K_zz [m], K_zz [N/m] and the tilt
-    stiffnesses K_rx,rx, K_ry,ry [N m/rad]."""
-    env = cfg.scene()(sensor=None)
-    try:
-        ForceLoop(env).touch_down(np.array([5.0, 5.0]) * MM, seed=0)
-        K = env.sim.cartesian_stiffness()
-    finally:
-        env.close()
-    return {"K_rx,z / K_zz [mm]": float(K[3, 2] / K[2, 2] / MM), "K_ry,z / K_zz [mm]": float(K[4, 2] / K[2, 2] / MM),
-            "K_zz [N/m]": float(K[2, 2]), "K_rx,rx [N m/rad]": float(K[3, 3]), "K_ry,ry [N m/rad]": float(K[4, 4])}
-
-
-QUADRANTS = ("(+,+)", "(-,+)", "(-,-)", "(+,-)")
-
-
-def quadrant_moment_table(dataset: dm.DirectionDataset) -> list[dict]:
-    """Mean moments per open quadrant of ``(Px, Py)``, about the sensor and about the tip, with
-    the signs an ideal crescent support predicts (``Mx ~ +Py``, ``My ~ -Px`` about the tip)."""
-    tip = moments_about_tip(dataset.wrench, sensor_to_tip(dataset))
-    px, py = dataset.column("Px"), dataset.column("Py")
-    rows = []
-    for name, sx, sy in zip(QUADRANTS, (1, -1, -1, 1), (1, 1, -1, -1)):
-        m = (np.sign(px) == sx) & (np.sign(py) == sy)
-        mt = tip[m].mean(axis=0)
-        rows.append({"quadrant (Px, Py)": name, "samples": int(m.sum()),
-                     "Mx sensor [N m]": float(dataset.column("Mx")[m].mean()),
-                     "My sensor [N m]": float(dataset.column("My")[m].mean()),
-                     "Mx tip [N m]": float(mt[0]), "My tip [N m]": float(mt[1]),
-                     "ideal signs (Mx, My) tip": f"({'+' if sy > 0 else '-'}, {'-' if sx > 0 else '+'})",
-                     "tip signs match": bool(np.sign(mt[0]) == sy and np.sign(mt[1]) == -sx)})
-    return rows
 
 
 def fig8_rows(results: list[dict], cfg: Config) -> list[dict]:
