@@ -255,3 +255,20 @@ def test_map_reading_residuals_compare_flat_plate_readings_only():
     assert res["readings"] == 2
     np.testing.assert_allclose(res["median"], 0.1, atol=1e-9)
     assert res["noise"].shape == (6,)
+
+
+def test_heldout_accuracy_by_true_labels_scores_the_held_out_split_only():
+    """Scored by the training labels it is Table 1's accuracy; flipping the true label of every
+    held-out sample the model gets right gives 0, and changing training samples changes nothing."""
+    from support.toy_contact import toy_dataset
+
+    ds = toy_dataset(np.random.default_rng(0), half_range=4 * MM)
+    model = dm.train_direction_mlp(ds, seed=0, settings=dm.MLPSettings(max_iter=100))
+    acc = dm.evaluate(model, ds, split="test").accuracy
+    assert sm.heldout_true_accuracy(model, ds, ds.labels) == pytest.approx(acc)
+    true = ds.labels.copy()
+    pred = model.predict_features(ds.features[model.test_index])
+    right = model.test_index[pred == ds.labels[model.test_index]]
+    true[right] = (true[right] + 1) % dm.N_LABELS
+    true[model.train_index] = (true[model.train_index] + 2) % dm.N_LABELS
+    assert sm.heldout_true_accuracy(model, ds, true) == 0.0

@@ -350,7 +350,7 @@ def sensitivity(run, cfg: Config, train: list[dict]) -> list[dict]:
         if c["scale"] > 0 and cfg.sensitivity_seeds > 1:  # at 0x every session is the same collection
             nxt = data[(c["top"], c["scale"], (c["seed"] + 1) % cfg.sensitivity_seeds)]
             other = (nxt["dataset"].features, true_labels(nxt))
-        calls.append({"seed": c["seed"], "dataset": own["dataset"], "other": other})
+        calls.append({"seed": c["seed"], "dataset": own["dataset"], "own_true": true_labels(own), "other": other})
     tilts = [data[(c["top"], c["scale"], c["collection_seed"])]["tilt_measured"].std(axis=0)
              for c in sensitivity_cells(cfg)]
     results = run.map_calls(run.cached(cell_fit), calls, desc="sensitivity cells")
@@ -387,14 +387,38 @@ def learning_curve(model: dm.DirectionModel, dataset: dm.DirectionDataset, sizes
     return {"sizes": sizes + [len(model.train_index)], "accuracy": dm.learning_curve(model, dataset, sizes)}
 
 
-def cell_fit(seed: int, dataset: dm.DirectionDataset, other: tuple | None) -> dict:
-    """One cell of the sensitivity table: the classifier of ``seed``, its held-out metrics and
+def cell_fit(seed: int, dataset: dm.DirectionDataset, own_true: np.ndarray, other: tuple | None) -> dict:
+    """One cell of the sensitivity table: the classifier of ``seed``, its held-out metrics, its
+    held-out accuracy by the *true* labels of its presses (``own_true``, one per sample) and
     its accuracy on ``other`` (features, true labels; None: NaN)."""
     model = train_seed(seed, dataset)
     transfer = (float(np.mean(model.predict_features(other[0]) == other[1])) if other is not None
                 else float("nan"))
     metrics = dm.evaluate(model, dataset, split="test")
-    return {"accuracy": metrics.accuracy, "metrics": metrics, "transfer": transfer}
+    return {"accuracy": metrics.accuracy, "metrics": metrics, "transfer": transfer,
+            "heldout_true": heldout_true_accuracy(model, dataset, own_true)}
+
+
+def heldout_true_accuracy(model: dm.DirectionModel, dataset: dm.DirectionDataset, true: np.ndarray) -> float:
+    """Accuracy on ``model``'s held-out split scored by the presses' *true* labels ``true``
+    (one per sample of ``dataset``; :func:`peginhole.control.collection.true_labels`) instead of
+    the labels of the commanded offsets it was trained on: with the score on another session
+    by its true labels, it separates what the centre error costs the score from what does not
+    carry to another session."""
+    test = model.test_index
+    return float(np.mean(model.predict_features(dataset.features[test]) == np.asarray(true)[test]))
+
+
+def score_rows(results: list[dict], train: list[dict]) -> list[dict]:
+    """Per seed: held-out accuracy by the commanded labels (Table 1's), by the true labels, and
+    on the next seed's collection by its true labels."""
+    rows = []
+    for r, col in zip(results, train):
+        row = {"seed": r["seed"], "held-out, commanded labels": r["metrics"].accuracy,
+               "held-out, true labels": heldout_true_accuracy(r["model"], col["dataset"], true_labels(col))}
+        row["next session, true labels"] = r["transfer"].accuracy if r["transfer"] is not None else float("nan")
+        rows.append(row)
+    return rows
 
 
 def _ci_text(values) -> str:
@@ -407,8 +431,9 @@ def _ci_text(values) -> str:
 
 
 def sensitivity_table(cells: list[dict], paper_accuracy: float, *, what: str = "accuracy") -> list[dict]:
-    """Rows per plate top, columns per error scale: mean held-out ``what`` (``accuracy`` or
-    ``transfer``) ± 95% CI half-width over the cell's seeds, beside the paper's accuracy."""
+    """Rows per plate top, columns per error scale: the mean of ``what`` (``accuracy``: held out;
+    ``heldout_true``: held out, scored by the true labels; ``transfer``: on the next seed's
+    collection) ± 95% CI half-width over the cell's seeds, beside the paper's accuracy."""
     tops = list(dict.fromkeys(c["top"] for c in cells))
     scales = list(dict.fromkeys(c["scale"] for c in cells))
     rows = []
