@@ -188,3 +188,25 @@ def test_every_press_reads_with_the_offset_of_its_time_in_the_session(tiny_sessi
     # (the drift over the press's own 0.1 s of simulated time is a few mN here)
     np.testing.assert_allclose(out["wrench"] - out["true_wrench"], out["sensor_offset"], atol=0.02)
     assert np.abs(out["sensor_offset"][:, 0]).max() > 0.3  # [N] the drift is there to be seen
+
+
+def test_one_term_alone_carries_exactly_that_term_of_the_full_models_session():
+    xy = dm.grid_offsets(2 * MM, 1 * MM)
+    full = MeasurementErrors().draw_session(np.random.default_rng(11), xy)
+    drift = MeasurementErrors().only("drift").draw_session(np.random.default_rng(11), xy)
+    centre = MeasurementErrors().only("centre").draw_session(np.random.default_rng(11), xy)
+    tilt = MeasurementErrors().only("tilt").draw_session(np.random.default_rng(11), xy)
+    # the drift alone: the full offset less the tare's residual, one constant vector for every press
+    residual = full["offset"] - drift["offset"]
+    np.testing.assert_allclose(residual, np.broadcast_to(residual[0], residual.shape), atol=1e-15)
+    assert np.all(residual[0] != 0) and np.all(drift["tilt"] == 0) and np.all(drift["centre_error"] == 0)
+    np.testing.assert_array_equal(centre["centre_error"], full["centre_error"])
+    assert np.all(centre["offset"] == 0) and np.all(centre["tilt"] == 0)
+    np.testing.assert_array_equal(tilt["tilt"], full["tilt"])
+    assert MeasurementErrors().only("noise").sensor_spec().drift_force == 0.0
+    assert MeasurementErrors(scale=2.0).only("centre").centre_radius == 2 * MeasurementErrors().centre_radius
+
+
+def test_an_unknown_term_is_a_one_line_error():
+    with pytest.raises(ParameterError, match="term = 'bias' must be one of noise, drift, tilt, centre"):
+        MeasurementErrors().only("bias")

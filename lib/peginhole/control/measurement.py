@@ -30,6 +30,7 @@ Units: SI (m, N, N m, s, rad).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -41,6 +42,14 @@ from peginhole.sim.ft_sensor import FTSensorSpec, filter_gain
 MM = 1e-3  # [m/mm]
 SENSOR_RATE_DT = 1e-3  # [s] sample period of the sensor model (the simulator's physics step)
 SENSOR_CUTOFF_HZ = 200.0  # [Hz] the sensor model's low-pass (FTSensorSpec's default)
+
+
+TERMS = {"noise": ("noise_force_n", "noise_torque_nm"),
+         "drift": ("drift_force_n_per_sqrt_s", "drift_torque_nm_per_sqrt_s"),
+         "tilt": ("tilt_x_rad", "tilt_y_rad"),
+         "centre": ("centre_radius_mm",)}
+"""The model's terms by name, each with its fields: F/T noise (its tare's residual with it), the
+drift after the tare, the tilt per press, the hole-centre error."""
 
 
 @dataclass(frozen=True)
@@ -97,6 +106,15 @@ class MeasurementErrors:
                 raise ParameterError(f"{name} = {v!r} must be a finite number > 0")
         if isinstance(self.tare_readings, bool) or not isinstance(self.tare_readings, int) or self.tare_readings < 1:
             raise ParameterError(f"tare_readings = {self.tare_readings!r} must be an integer >= 1")
+
+    def only(self, term: str) -> "MeasurementErrors":
+        """This model with every term but ``term`` (one of :data:`TERMS`) set to zero, at the
+        same scale: the error that term alone makes. The draws of a session do not change
+        (every term's unit draws are made whatever its size), so ``only(t)`` of a seed carries
+        exactly the ``t`` of that seed's full model."""
+        if term not in TERMS:
+            raise ParameterError(f"term = {term!r} must be one of {', '.join(TERMS)}")
+        return dataclasses.replace(self, **{f: 0.0 for t, fields in TERMS.items() if t != term for f in fields})
 
     # ---------------------------------------------------------------- derived figures
     @property
@@ -217,4 +235,4 @@ def tilt_from_repeatability(jacobian: np.ndarray, repeatability: float, rng: np.
     return sigma_q * np.sqrt(np.sum(J[3:] ** 2, axis=1))
 
 
-__all__ = ["MeasurementErrors", "tilt_from_repeatability"]
+__all__ = ["TERMS", "MeasurementErrors", "tilt_from_repeatability"]

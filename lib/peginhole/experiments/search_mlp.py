@@ -42,7 +42,7 @@ from peginhole.config import NotebookConfig, ParameterError, bounded
 from peginhole.control.collection import collect_dataset, point_seed, subsample, true_labels
 from peginhole.control.force_loop import MM, ForceLoop, PressSettings
 from peginhole.control.map_probe import MapProbe
-from peginhole.control.measurement import MeasurementErrors, tilt_from_repeatability
+from peginhole.control.measurement import TERMS, MeasurementErrors, tilt_from_repeatability
 from peginhole.control.search import (
     STRATEGIES, MLPGuided, RandomWalk, SimSearch, Spiral, force_regulated, is_cycling, min_moves, run_search,
     search_hole,
@@ -86,6 +86,10 @@ class Config(NotebookConfig):
     sensitivity_tops: list[float] = bounded([20000.0, 0.0], 0.0, 1e8)
     """plate-top stiffness per contact point of the sensitivity table [N/m] (0: rigid): the
     simulator's compliant top and a rigid one"""
+    error_terms: list[str] = bounded(["noise", "drift", "tilt", "centre"], choices=tuple(TERMS))
+    """terms of the error model measured alone (the others off) at ``error_scale`` on the
+    compliant top, in the sensitivity table's collections and seeds: which term decides the
+    accuracy ([]: none)"""
     sensitivity_seeds: int = bounded(3, 1, 20)
     """seeds (each its own collection) per cell of the sensitivity table"""
     sensitivity_spacing_mm: float = bounded(1.0, 0.1, 5.0)
@@ -133,7 +137,8 @@ class Config(NotebookConfig):
 
     QUICK: ClassVar[dict[str, Any]] = {"seeds": 1, "grid_half_range_mm": 2.0, "map_half_range_mm": 2.0,
                                        "learning_curve_sizes": [20, 40], "paper_grid_spacing_mm": 1.0,
-                                       "paper_grid_curve_sizes": [8], "sensitivity_scales": [0.0, 1.0],
+                                       "paper_grid_curve_sizes": [8], "error_terms": ["drift"],
+                                       "sensitivity_scales": [0.0, 1.0],
                                        "sensitivity_tops": [20000.0, 0.0], "sensitivity_seeds": 1,
                                        "sim_starts": 0, "compare_starts": 8, "compare_max_steps": 300,
                                        "max_search_steps": 30, "fig8_offset_mm": 2.0, "slide_check": False,
@@ -314,13 +319,19 @@ def run_seed(seed: int, dataset: dm.DirectionDataset, other: tuple | None, map_d
 # ----------------------------------------------------------------------------- the sensitivity table
 def sensitivity_cells(cfg: Config) -> list[dict]:
     """The cells of the sensitivity table: every (plate top, error scale, seed), with the
-    collection seed each uses (0 for every seed at scale 0, where the collection draws nothing)."""
+    collection seed each uses (0 for every seed at scale 0, where the collection draws nothing),
+    then every (term of ``error_terms``, seed) at ``error_scale`` on the compliant top (``term``:
+    None in the first cells)."""
     cells = []
     for top in cfg.sensitivity_tops:
         for scale in cfg.sensitivity_scales:
             for seed in range(cfg.sensitivity_seeds):
-                cells.append({"top": float(top), "scale": float(scale), "seed": seed,
+                cells.append({"top": float(top), "scale": float(scale), "seed": seed, "term": None,
                               "collection_seed": 0 if scale == 0 else seed})
+    for term in cfg.error_terms:
+        for seed in range(cfg.sensitivity_seeds):
+            cells.append({"top": TOP_STIFFNESS, "scale": float(cfg.error_scale), "seed": seed, "term": term,
+                          "collection_seed": seed})
     return cells
 
 
@@ -328,33 +339,37 @@ def sensitivity(run, cfg: Config, train: list[dict]) -> list[dict]:
     """Held-out accuracy per cell of :func:`sensitivity_cells`, each on its own collection at
     ``sensitivity_spacing_mm``; the cell of the primary scene and ``error_scale`` reuses the
     primary collections of its seeds, subsampled (the same sessions). Returns the cells with
-    ``accuracy``, ``metrics``, ``transfer`` (accuracy on the next seed's collection of the
-    cell, by its true labels; NaN with one seed and at 0x, where every session is the same) and
-    ``tilt_std`` (2,) [rad] (the std of the tool tilt measured at the cell's presses)."""
+    ``accuracy``, ``metrics``, ``heldout_true`` (held out, by the true labels), ``transfer``
+    (accuracy on the next seed's collection of the cell, by its true labels; NaN with one seed
+    and at 0x, where every session is the same) and ``tilt_std`` (2,) [rad] (the std of the
+    tool tilt measured at the cell's presses)."""
     fn = run.memory.cache(collect_dataset, ignore=["n_jobs", "progress"])
     half, spacing = cfg.grid_half_range_mm * MM, cfg.sensitivity_spacing_mm * MM
+    cells = sensitivity_cells(cfg)
     data = {}
-    for c in sensitivity_cells(cfg):
-        key = (c["top"], c["scale"], c["collection_seed"])
+    for c in cells:
+        key = (c["top"], c["scale"], c["term"], c["collection_seed"])
         if key in data:
             continue
-        if c["top"] == TOP_STIFFNESS and c["scale"] == cfg.error_scale and c["collection_seed"] < len(train):
+        primary = c["top"] == TOP_STIFFNESS and c["scale"] == cfg.error_scale and c["term"] is None
+        if primary and c["collection_seed"] < len(train):
             data[key] = subsample(train[c["collection_seed"]], spacing)
         else:
+            errors = cfg.errors(c["scale"]) if c["term"] is None else cfg.errors(c["scale"]).only(c["term"])
             data[key] = subsample(fn(c["collection_seed"], half, spacing, cfg.press(), cfg.scene(c["top"]),
-                                     errors=cfg.errors(c["scale"]), n_jobs=cfg.n_jobs), spacing)
+                                     errors=errors, n_jobs=cfg.n_jobs), spacing)
     calls = []
-    for c in sensitivity_cells(cfg):
-        own = data[(c["top"], c["scale"], c["collection_seed"])]
+    for c in cells:
+        own = data[(c["top"], c["scale"], c["term"], c["collection_seed"])]
         other = None
         if c["scale"] > 0 and cfg.sensitivity_seeds > 1:  # at 0x every session is the same collection
-            nxt = data[(c["top"], c["scale"], (c["seed"] + 1) % cfg.sensitivity_seeds)]
+            nxt = data[(c["top"], c["scale"], c["term"], (c["seed"] + 1) % cfg.sensitivity_seeds)]
             other = (nxt["dataset"].features, true_labels(nxt))
         calls.append({"seed": c["seed"], "dataset": own["dataset"], "own_true": true_labels(own), "other": other})
-    tilts = [data[(c["top"], c["scale"], c["collection_seed"])]["tilt_measured"].std(axis=0)
-             for c in sensitivity_cells(cfg)]
+    tilts = [data[(c["top"], c["scale"], c["term"], c["collection_seed"])]["tilt_measured"].std(axis=0)
+             for c in cells]
     results = run.map_calls(run.cached(cell_fit), calls, desc="sensitivity cells")
-    return [{**c, **r, "tilt_std": t} for c, r, t in zip(sensitivity_cells(cfg), results, tilts)]
+    return [{**c, **r, "tilt_std": t} for c, r, t in zip(cells, results, tilts)]
 
 
 def paper_grid(run, cfg: Config) -> dict | None:
@@ -434,6 +449,7 @@ def sensitivity_table(cells: list[dict], paper_accuracy: float, *, what: str = "
     """Rows per plate top, columns per error scale: the mean of ``what`` (``accuracy``: held out;
     ``heldout_true``: held out, scored by the true labels; ``transfer``: on the next seed's
     collection) ± 95% CI half-width over the cell's seeds, beside the paper's accuracy."""
+    cells = [c for c in cells if c["term"] is None]
     tops = list(dict.fromkeys(c["top"] for c in cells))
     scales = list(dict.fromkeys(c["scale"] for c in cells))
     rows = []
@@ -446,11 +462,31 @@ def sensitivity_table(cells: list[dict], paper_accuracy: float, *, what: str = "
     return rows
 
 
+def term_rows(cells: list[dict]) -> list[dict]:
+    """Each error term alone (the ``term`` cells of :func:`sensitivity_cells`) beside the ideal
+    measurement (0x) and the whole model at the same scale, on the compliant top: held-out
+    accuracy, held out by the true labels and on the next seed's collection, mean ± 95% CI over
+    seeds."""
+    cells = [c for c in cells if c["top"] == TOP_STIFFNESS]
+    terms = [c for c in cells if c["term"] is not None]
+    if not terms:
+        return []
+    scale = terms[0]["scale"]
+    groups = [("none (0x)", [c for c in cells if c["term"] is None and c["scale"] == 0])]
+    groups += [(f"{t} alone", [c for c in terms if c["term"] == t]) for t in dict.fromkeys(c["term"] for c in terms)]
+    groups.append((f"all ({scale:g}x)", [c for c in cells if c["term"] is None and c["scale"] == scale]))
+    return [{"error terms": name, "held-out accuracy": _ci_text([c["accuracy"] for c in sel]),
+             "held out, true labels": _ci_text([c["heldout_true"] for c in sel]),
+             "next session, true labels": _ci_text([c["transfer"] for c in sel])}
+            for name, sel in groups if sel]
+
+
 def worst_label_rows(cells: list[dict]) -> list[dict]:
     """Per plate top and scale: the recall of each move, mean over seeds (which label the
     simulated arm gets wrong), and the std of the tool tilt measured at the presses (at 0x no
     tilt is drawn: what the contact alone makes)."""
     out = []
+    cells = [c for c in cells if c["term"] is None]
     for top in dict.fromkeys(c["top"] for c in cells):
         for scale in dict.fromkeys(c["scale"] for c in cells):
             sel = [c["metrics"] for c in cells if c["top"] == top and c["scale"] == scale]
