@@ -6,8 +6,8 @@ import pytest
 from peginhole.axes import MOVES
 from peginhole.config import ParameterError
 from peginhole.learn.direction_mlp import (
-    COLUMNS, DOWN, LEFT, RIGHT, UP, DirectionDataset, MLPSettings, classification_metrics,
-    direction_field, direction_labels, evaluate, grid_offsets, train_direction_mlp,
+    COLUMNS, DOWN, LEFT, RIGHT, UP, DirectionDataset, MLPSettings, classification_metrics, curve_below_split,
+    direction_field, direction_labels, evaluate, grid_offsets, learning_curve, train_direction_mlp,
 )
 from support.toy_contact import toy_dataset
 
@@ -269,3 +269,27 @@ def test_direction_field_lays_predictions_on_the_grid(trained):
     np.testing.assert_allclose((acc * n).sum() / n.sum(), overall)
     # near the centre the moment is at the noise level: worse than far out
     assert acc[0] < acc[1]
+
+
+def test_learning_curve_ends_at_the_models_own_accuracy_and_repeats(trained):
+    """The last entry is the model's held-out accuracy; the refits are as reproducible as the
+    model; a tiny training set scores lower than the whole split on the toy contact model."""
+    ds, model = trained
+    curve = learning_curve(model, ds, [8, 200])
+    assert curve[-1] == evaluate(model, ds, split="test").accuracy
+    np.testing.assert_array_equal(curve, learning_curve(model, ds, [8, 200]))
+    assert curve[0] < curve[-1]
+    below = curve_below_split(model, ds, [8, 200, 10**6])
+    assert below["sizes"] == [8, 200, len(model.train_index)]
+    np.testing.assert_array_equal(below["accuracy"], curve)
+
+
+def test_learning_curve_rejects_sizes_outside_the_split_and_another_dataset(trained):
+    ds, model = trained
+    with pytest.raises(ParameterError, match=r"sizes = \[2\] must lie in \[4, "):
+        learning_curve(model, ds, [2])
+    with pytest.raises(ParameterError, match="sizes = .* must lie in"):
+        learning_curve(model, ds, [len(model.train_index)])
+    other = toy_dataset(np.random.default_rng(99), half_range=2 * MM)
+    with pytest.raises(ParameterError, match="dataset must be the one the model was trained on"):
+        learning_curve(model, other, [8])

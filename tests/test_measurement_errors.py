@@ -13,6 +13,7 @@ from peginhole.control import collection
 from peginhole.control import force_loop as fl
 from peginhole.control.measurement import MeasurementErrors, tilt_from_repeatability
 from peginhole.envs.insert import search_env
+from peginhole.experiments import measurement_sensitivity
 from peginhole.learn import direction_mlp as dm
 from peginhole.sim.ft_sensor import FTSensorModel, FTSensorSpec
 
@@ -138,7 +139,7 @@ def test_the_models_tilt_is_the_arms_repeatability_through_its_jacobian():
     the search scene gives for a +-0.1 mm repeatability."""
     from peginhole.experiments import search_mlp as sm
 
-    check = sm.tilt_check(sm.Config())
+    check = measurement_sensitivity.tilt_check(sm.Config())
     assert check["from the Jacobian, about x [rad]"] == pytest.approx(MeasurementErrors().tilt_x_rad, rel=0.15)
     assert check["about y [rad]"] == pytest.approx(MeasurementErrors().tilt_y_rad, rel=0.15)
 

@@ -14,7 +14,7 @@ from peginhole.control import collection, map_probe, search
 from peginhole.control import force_loop as fl
 from peginhole.control.measurement import MeasurementErrors
 from peginhole.envs.insert import search_env
-from peginhole.experiments import press_wrench
+from peginhole.experiments import measurement_sensitivity, press_wrench
 from peginhole.experiments import search_mlp as sm
 from peginhole.learn import direction_mlp as dm
 
@@ -265,10 +265,10 @@ def test_heldout_accuracy_by_true_labels_scores_the_held_out_split_only():
     ds = toy_dataset(np.random.default_rng(0), half_range=4 * MM)
     model = dm.train_direction_mlp(ds, seed=0, settings=dm.MLPSettings(max_iter=100))
     acc = dm.evaluate(model, ds, split="test").accuracy
-    assert sm.heldout_true_accuracy(model, ds, ds.labels) == pytest.approx(acc)
+    assert measurement_sensitivity.heldout_true_accuracy(model, ds, ds.labels) == pytest.approx(acc)
     true = ds.labels.copy()
     pred = model.predict_features(ds.features[model.test_index])
     right = model.test_index[pred == ds.labels[model.test_index]]
     true[right] = (true[right] + 1) % dm.N_LABELS
     true[model.train_index] = (true[model.train_index] + 2) % dm.N_LABELS
-    assert sm.heldout_true_accuracy(model, ds, true) == 0.0
+    assert measurement_sensitivity.heldout_true_accuracy(model, ds, true) == 0.0

@@ -13,7 +13,8 @@ This module holds everything of that pipeline that needs no simulator:
 - :class:`DirectionDataset` -- the sample table, validated, saved as ``.npz`` or ``.csv``;
 - :func:`train_direction_mlp` -- the classifier with a stratified held-out split;
 - :func:`evaluate` -- Table 1 (per-label precision / recall / F1), accuracy, confusion matrix;
-- :func:`learning_curve` -- held-out accuracy against the size of the training set;
+- :func:`learning_curve` -- held-out accuracy against the size of the training set
+  (:func:`curve_below_split`: at the sizes a split allows);
 - :func:`direction_field` -- predicted labels laid out on the collection grid.
 
 Units are SI throughout: forces [N], moments [N m], positions [m].
@@ -503,6 +504,13 @@ def learning_curve(model: DirectionModel, dataset: DirectionDataset, sizes: Sequ
     return np.array(out)
 
 
+def curve_below_split(model: DirectionModel, dataset: DirectionDataset, sizes: Sequence[int]) -> dict:
+    """:func:`learning_curve` at those of ``sizes`` below ``model``'s training split, and the
+    whole split: ``{"sizes": [..., len(train split)], "accuracy": (len,)}``."""
+    sizes = [int(n) for n in sizes if n < len(model.train_index)]
+    return {"sizes": sizes + [len(model.train_index)], "accuracy": learning_curve(model, dataset, sizes)}
+
+
 # ----------------------------------------------------------------------------- metrics
 @dataclass(frozen=True)
 class DirectionMetrics:
@@ -671,5 +679,5 @@ __all__ = [
     "DirectionMetrics", "DirectionModel", "FEATURES", "LABEL_NAMES", "LEFT", "MLPSettings",
     "N_LABELS", "RIGHT", "UP", "WRENCH_FEATURE_INDEX",
     "classification_metrics", "direction_field", "direction_labels", "evaluate", "grid_offsets",
-    "learning_curve", "train_direction_mlp",
+    "curve_below_split", "learning_curve", "train_direction_mlp",
 ]
