@@ -779,6 +779,11 @@ claims:
       noise with the robot's vibration, one tare per collection and its drift, a tilt per press,
       the error of the estimated hole centre), and each seed collects its own data; accuracy over
       the model's magnitude and the plate-top stiffness is in section 3.
+    simulator: >-
+      the accuracy depends on the measurement-error model's magnitude and on the plate-top
+      stiffness, both the simulator's (notebook 01, section 3 shows by how much); the verdict is
+      read at the model fixed from datasheets before any run (1x) on the simulator's default
+      compliant top, neither chosen by this number
   - id: p1.table1.precision_up
     notebook: "01"
     source: "Table 1"
@@ -788,9 +793,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.recall_up
     notebook: "01"
     source: "Table 1"
@@ -800,9 +805,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.f1_up
     notebook: "01"
     source: "Table 1"
@@ -812,9 +817,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.precision_down
     notebook: "01"
     source: "Table 1"
@@ -824,9 +829,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.recall_down
     notebook: "01"
     source: "Table 1"
@@ -836,9 +841,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.f1_down
     notebook: "01"
     source: "Table 1"
@@ -848,9 +853,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.precision_left
     notebook: "01"
     source: "Table 1"
@@ -860,9 +865,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.recall_left
     notebook: "01"
     source: "Table 1"
@@ -872,9 +877,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.f1_left
     notebook: "01"
     source: "Table 1"
@@ -884,9 +889,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.precision_right
     notebook: "01"
     source: "Table 1"
@@ -896,9 +901,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.recall_right
     notebook: "01"
     source: "Table 1"
@@ -908,9 +913,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.table1.f1_right
     notebook: "01"
     source: "Table 1"
@@ -920,9 +925,9 @@ claims:
     compare: {kind: close, tol: 0.1}
     simulator: >-
       which labels come out well or badly changes with the simulated plate top and the error
-      magnitude (notebook 01, section 3, the worst label per cell: the rigid top worst on right
-      at every magnitude, the compliant tops on left, down or right), so the per-label pattern
-      is the simulator's
+      magnitude (notebook 01, section 3: the recall of every label and the lowest one in each
+      cell of the sensitivity table), and on a rigid top the arm's servo coupling sets the
+      moments of a flat press (section 2), so the per-label pattern is the simulator's
   - id: p1.sec3a.contact_force_regulated
     notebook: "01"
     source: "Section III-A / Fig. 3"
