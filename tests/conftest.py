@@ -8,7 +8,8 @@
   must leave it as it found it: a test that leaves something there (a log folder, a scratch
   directory) errors at its teardown with the names; what a wider-scoped fixture leaves is reported
   at the end of the session. Dask's scratch space (every ``LocalCluster`` makes one, whatever its
-  ``local_directory``) has a folder of its own beside it.
+  ``local_directory``) and torch's compiler cache (``TORCHINDUCTOR_CACHE_DIR``) have folders of
+  their own beside it.
 - ``quick_build``: the one quick reproduce of the whole collection of a test session, in two parts
   that the two test workers build at the same time (see :func:`_quick_part`).
 """
@@ -56,6 +57,9 @@ def temp_dir(tmp_path_factory):
     os.environ["DASK_TEMPORARY_DIRECTORY"] = dask_dir  # read when dask is imported (also by subprocesses)
     if "dask" in sys.modules:  # imported while the test modules were collected
         sys.modules["dask"].config.set({"temporary-directory": dask_dir})
+    # torch's determinism switch creates its compiler cache folder, by default in the temp dir; a
+    # test that reaches it before any seed_everything (which sets it) would leave it there
+    os.environ["TORCHINDUCTOR_CACHE_DIR"] = str(tmp_path_factory.mktemp("torch-cache"))
     yield path
     if saved_env is None:
         del os.environ["TMPDIR"]
