@@ -39,10 +39,10 @@ def point_seed(seed: int, index: int) -> int:
 
 
 def collect_points(env_factory: Callable, sensor, offsets: np.ndarray, indices: np.ndarray, *, seed: int,
-                   press: PressSettings, tilt: np.ndarray, sensor_offset: np.ndarray | None) -> dict:
-    """Press at each true offset [m] (one reset each, tool tilted by ``tilt`` (n, 2) [rad],
-    sensor reading with ``sensor_offset`` (n, 6) or tared at each reset if ``None``) and read
-    the settled wrench.
+                   press: PressSettings, tilt: np.ndarray, sensor_offset: np.ndarray) -> dict:
+    """Press at each true offset [m] (one reset each, tool tilted by ``tilt`` (n, 2) [rad], the
+    sensor reading with ``sensor_offset`` (n, 6) [N, N m], not tared) and read the settled
+    wrench.
 
     Returns arrays: ``wrench`` (n, 6) [N, N m] (the sensor's reading), ``true_wrench`` (n, 6)
     (the error-free wrench at the sensor origin, for checks), ``tip_z`` (n,) [m] (measured tip height
@@ -60,8 +60,7 @@ def collect_points(env_factory: Callable, sensor, offsets: np.ndarray, indices: 
                "tilt_measured": np.empty((n, 2)), "lever": np.full(n, env.sim.tcp_offset),
                "clearance": np.full(n, env.geometry.clearance), "peg_diameter": np.full(n, env.geometry.peg_diameter)}
         for i, (off, idx) in enumerate(zip(offsets, indices)):
-            info = loop.touch_down(off, seed=point_seed(seed, idx), tilt=tilt[i],
-                                   sensor_offset=None if sensor_offset is None else sensor_offset[i])
+            info = loop.touch_down(off, seed=point_seed(seed, idx), tilt=tilt[i], sensor_offset=sensor_offset[i])
             out["wrench"][i] = loop.wrench
             out["true_wrench"][i] = info["true_wrench"]
             out["tip_z"][i] = loop.tip_z

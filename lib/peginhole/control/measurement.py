@@ -37,11 +37,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from peginhole.config import ParameterError
+from peginhole.sim.arm3d import SimSpec
 from peginhole.sim.ft_sensor import FTSensorSpec, filter_gain
 
 MM = 1e-3  # [m/mm]
-SENSOR_RATE_DT = 1e-3  # [s] sample period of the sensor model (the simulator's physics step)
-SENSOR_CUTOFF_HZ = 200.0  # [Hz] the sensor model's low-pass (FTSensorSpec's default)
+SENSOR_RATE_DT = SimSpec().physics_dt  # [s] sample period of the sensor model: the simulator's physics step
+SENSOR_CUTOFF_HZ = FTSensorSpec().cutoff_hz  # [Hz] the sensor model's low-pass, its default
 
 
 TERMS = {"noise": ("noise_force_n", "noise_torque_nm"),

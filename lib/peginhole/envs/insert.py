@@ -10,7 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from peginhole.config import ParameterError, check_number, check_range, fixed_vector
-from peginhole.control.force_loop import APPROACH_HEIGHT
+from peginhole.control.force_loop import APPROACH_HEIGHT, MM
 from peginhole.control.measurement import MeasurementErrors
 from peginhole.sim import arm3d
 from peginhole.sim.arm3d import InsertionSim, SimSpec
@@ -308,5 +308,5 @@ def search_env(*, clearance_mm: float = 1.0, peg_diameter_mm: float = 30.0,
     (:func:`peginhole.control.collection.collect_dataset`).
     """
     return InsertEnv(clearance_mm=clearance_mm, peg_diameter_mm=peg_diameter_mm, ft_noise=sensor is not None,
-                     sensor=sensor, init_height_mm=APPROACH_HEIGHT / 1e-3, terminate_on_unsafe=False,
+                     sensor=sensor, init_height_mm=APPROACH_HEIGHT / MM, terminate_on_unsafe=False,
                      max_steps=10**9, render_mode="rgb_array" if render else None, sim_spec=sim_spec)

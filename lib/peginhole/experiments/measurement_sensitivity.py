@@ -15,8 +15,8 @@ measurement behind Table 1's accuracy.
 The functions take the notebook's config (:class:`peginhole.experiments.search_mlp.Config`) and
 classifier settings (:func:`peginhole.learn.direction_mlp.train_direction_mlp` with the seed,
 as the notebook's own seeds); the collections are
-:func:`peginhole.control.collection.collect_dataset` calls, cached like the notebook's. Units: SI at every function
-boundary (m, N, N m, rad).
+:func:`peginhole.control.collection.collect_dataset` calls, cached like the notebook's. Units:
+SI at every function boundary (m, N, N m, rad).
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ def sensitivity(run, cfg, train: list[dict]) -> list[dict]:
             errors = cfg.errors(c["scale"]) if c["term"] is None else cfg.errors(c["scale"]).only(c["term"])
             data[key] = subsample(fn(c["collection_seed"], half, spacing, cfg.press(), cfg.scene(c["top"]),
                                      errors=errors, n_jobs=cfg.n_jobs), spacing)
-    calls = []
+    calls, tilts = [], []
     for c in cells:
         own = data[(c["top"], c["scale"], c["term"], c["collection_seed"])]
         other = None
@@ -80,8 +80,7 @@ def sensitivity(run, cfg, train: list[dict]) -> list[dict]:
             nxt = data[(c["top"], c["scale"], c["term"], (c["seed"] + 1) % cfg.sensitivity_seeds)]
             other = (nxt["dataset"].features, true_labels(nxt))
         calls.append({"seed": c["seed"], "dataset": own["dataset"], "own_true": true_labels(own), "other": other})
-    tilts = [data[(c["top"], c["scale"], c["term"], c["collection_seed"])]["tilt_measured"].std(axis=0)
-             for c in cells]
+        tilts.append(own["tilt_measured"].std(axis=0))
     results = run.map_calls(run.cached(cell_fit), calls, desc="sensitivity cells")
     return [{**c, **r, "tilt_std": t} for c, r, t in zip(cells, results, tilts)]
 
