@@ -9,6 +9,12 @@
 - :func:`restricted_mean` — the restricted mean time of runs capped at a step budget, with the
   success rate and the mean time over successful runs (a censoring-aware summary of "assembly
   time" where failed runs count at the cap).
+- :func:`binomial_interval` — a success count over independent tasks and its exact
+  (Clopper-Pearson) interval, for "k of n tasks succeed".
+- learning curves (seeds x episodes): :func:`segment_summary` — per seed, the mean and the
+  spread over a run of episodes (e.g. the greedy phase after exploration has ended);
+  :func:`settling_episode` — the episode after which a moving average stays in a band around its
+  final value (a convergence episode); :func:`moving_average`.
 
 One answer for a single seed (n = 1): **no interval**. :func:`t_interval` returns
 ``half = None`` and ``ci = None``; the array form :func:`mean_halfwidth` returns NaN half-widths,
@@ -202,6 +208,73 @@ def restricted_mean(times: Sequence[float], success: Sequence[bool], cap: float)
     capped = np.where(s, np.minimum(t, cap), cap)
     return CappedRuns(float(capped.mean()), float(s.mean()),
                       float(t[s].mean()) if s.any() else None, int(t.size))
+
+
+@dataclass(frozen=True)
+class Proportion:
+    """``successes`` of ``n`` independent tasks and the exact two-sided interval of the rate."""
+
+    successes: int
+    n: int
+    low: float
+    high: float
+
+    @property
+    def rate(self) -> float:
+        return self.successes / self.n
+
+    def text(self) -> str:
+        """``k/n = rate [low, high]`` (the interval at :data:`CONFIDENCE`)."""
+        return f"{self.successes}/{self.n} = {self.rate:.2f} [{self.low:.2f}, {self.high:.2f}]"
+
+
+def binomial_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> Proportion:
+    """The success rate of ``n`` independent tasks and its exact Clopper-Pearson interval
+    (``scipy.stats.binomtest(...).proportion_ci(method="exact")``)."""
+    for name, v in (("successes", successes), ("n", n)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise StatsError(f"{name} must be an integer count, got {v!r}")
+    if n < 1 or not 0 <= successes <= n:
+        raise StatsError(f"a binomial count needs 0 <= successes <= n and n >= 1, got {successes} of {n}")
+    ci = _sp.binomtest(int(successes), int(n)).proportion_ci(confidence_level=confidence, method="exact")
+    return Proportion(int(successes), int(n), float(ci.low), float(ci.high))
+
+
+def segment_summary(curves: Sequence[Sequence[float]] | np.ndarray, start: int,
+                    stop: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Per row of ``curves`` (seeds x episodes), the mean and the standard deviation (ddof 1) of
+    episodes ``start`` to ``stop`` (0-based, ``stop`` exclusive; None: to the end)."""
+    c = np.atleast_2d(np.asarray(curves, dtype=float))
+    if c.ndim != 2:
+        raise StatsError(f"curves must be seeds x episodes, got shape {c.shape}")
+    seg = c[:, start:stop]
+    if seg.shape[1] < 2:
+        raise StatsError(f"the segment [{start}, {stop}) of {c.shape[1]} episodes holds {seg.shape[1]}; "
+                         "a spread needs at least two")
+    _finite(seg, "curve values")
+    return seg.mean(axis=1), seg.std(axis=1, ddof=1)
+
+
+def moving_average(x: Sequence[float] | np.ndarray, window: int) -> np.ndarray:
+    """The ``window``-point moving average of ``x`` (only full windows: ``len(x) - window + 1`` values)."""
+    v = np.asarray(x, dtype=float).ravel()
+    if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or not 1 <= window <= v.size:
+        raise StatsError(f"window = {window!r} must be an integer in [1, {v.size}] (the curve's length)")
+    _finite(v, "curve values")
+    return np.convolve(v, np.ones(window) / window, mode="valid")
+
+
+def settling_episode(x: Sequence[float] | np.ndarray, window: int, band: float) -> int:
+    """The first episode after which the ``window``-episode moving average of ``x`` stays within
+    ``band`` (a fraction) of its final value (the mean of the last window): the last episode of
+    the first such window, 1-based. It cannot exceed ``len(x)``."""
+    ma = moving_average(x, window)
+    if not (math.isfinite(band) and band > 0):
+        raise StatsError(f"band must be a positive fraction, got {band}")
+    final = ma[-1]
+    outside = np.nonzero(np.abs(ma - final) > band * abs(final))[0]
+    first_in = 0 if outside.size == 0 else int(outside[-1]) + 1
+    return first_in + window
 
 
 def as_dict(s: Interval) -> dict[str, Any]:

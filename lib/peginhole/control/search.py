@@ -291,6 +291,7 @@ def run_search(strategy: SearchStrategy, probe: Callable[[np.ndarray], tuple], s
 
 # ----------------------------------------------------------------------------- the search in the simulator
 MOVE_MODES = ("peck", "slide")  # how a search move is executed (see SimProbe)
+PROBE_STARTS = ("touch_down", "here")  # how a search begins (see SimProbe)
 PECK_LIFT = 0.3 * MM  # [m] lift before a move: 0.1 mm left the arm's lateral stick force behind
 TILT_STREAM = 11  # child stream of a search's seed for the tool's tilt at each press
 
@@ -299,7 +300,9 @@ class SimProbe:
     """``probe(xy) -> (wrench, drop)`` on the 3D simulator, for :func:`run_search` (Section IV-A).
 
     The first call touches down at ``xy`` (reset above the plate, the sensor tared there, press
-    until the force has settled) and takes the tip height there as the start height; every later
+    until the force has settled) and takes the tip height there as the start height -- or, with
+    ``start="here"``, takes over the peg where another phase left it on the plate (no reset: the
+    tip height at that moment is the start height, then the force loop settles); every later
     call moves the peg by ``xy - last xy`` through the hybrid controller (the move waits for a
     settled force, then the force loop settles again) and returns the settled sensor wrench and
     how far the tip is below its start height. A peg over the hole keeps falling under the force
@@ -320,14 +323,20 @@ class SimProbe:
         mode: ``"peck"`` (lift, move, press again) or ``"slide"`` (the move in contact; no new tilt).
         lift: [m] the peck's lift.
         errors: the measurement-error model (default: the model at 1x).
+        start: ``"touch_down"`` (reset the env at the first ``xy``) or ``"here"`` (continue from
+            the env's current state, e.g. after an approach phase; ``seed`` then seeds the tilts only).
     """
 
     def __init__(self, loop: ForceLoop, *, seed: int, stop_depth: float = DROP_THRESHOLD + 0.2 * MM,
-                 mode: str = "peck", lift: float = PECK_LIFT, errors: MeasurementErrors = MeasurementErrors()):
+                 mode: str = "peck", lift: float = PECK_LIFT, errors: MeasurementErrors = MeasurementErrors(),
+                 start: str = "touch_down"):
         if mode not in MOVE_MODES:
             raise ParameterError(f"mode = {mode!r} is not allowed: choose {', '.join(MOVE_MODES)}")
         if not isinstance(errors, MeasurementErrors):
             raise ParameterError(f"errors must be a MeasurementErrors, got {type(errors).__name__}")
+        if start not in PROBE_STARTS:
+            raise ParameterError(f"start = {start!r} is not allowed: choose {', '.join(PROBE_STARTS)}")
+        self.start = start
         self.mode = mode
         self.lift = float(lift)
         self.loop = loop
@@ -343,7 +352,9 @@ class SimProbe:
 
     def __call__(self, xy) -> tuple[np.ndarray, float]:
         xy = np.asarray(xy, dtype=float)
-        if self.xy is None:
+        if self.xy is None and self.start == "here":
+            self.z0 = self._take_over()
+        elif self.xy is None:
             self.loop.touch_down(xy, seed=self.seed, tilt=self.errors.draw_tilt(self.rng))
             self.z0 = self.loop.tip_z
         else:
@@ -359,21 +370,37 @@ class SimProbe:
         self.settled_fz.append(float(self.loop.wrench[2]))
         return self.loop.wrench, float(self.z0 - self.loop.tip_z)
 
+    def _take_over(self) -> float:
+        """Hold the pose one control period for a fresh reading, take the tip height there as the
+        start height, then let the force loop settle on the contact; returns the start height [m]."""
+        loop = self.loop
+        _, _, _, _, loop.info = loop.env.step_pose(np.zeros(6))
+        loop.ctl.reset()
+        loop.fz_trace, loop.moves = [float(loop.info["wrench"][2])], []
+        z0 = loop.tip_z
+        loop.settle(stop_depth=self.stop_depth)
+        if loop.frames is not None:
+            loop.frames.append(loop.env.sim.render())
+        return z0
+
 
 def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings = PressSettings(),
                 step: float = 0.5 * MM, max_steps: int = 120, max_offset: float = 15 * MM,
-                mode: str = "peck", errors: MeasurementErrors = MeasurementErrors(),
+                mode: str = "peck", errors: MeasurementErrors = MeasurementErrors(), start: str = "touch_down",
                 render: bool = False) -> SearchResult:
     """The searching phase of paper 000 on ``env``: touch down at ``start_offset`` [m] from the
     hole centre, then let ``model`` pick each ``step`` [m] move from the live wrench until the peg
     has dropped more than 3 mm (Section IV-A).
 
-    This is the entry point of the entire-process experiment (notebook 02): after a success
+    With ``start="here"`` the search continues from the env's current state instead (the peg
+    where an approach phase left it on the plate; ``start_offset`` is then where that is), as in
+    the entire process of notebook 02 (:mod:`peginhole.control.entire_process`): after a success
     the env is left with the peg in the hole and the force loop settled, ready for insertion.
 
     Args:
         env: an unwrapped ``InsertEnv`` (e.g. from :func:`peginhole.envs.insert.search_env`,
-            whose default sensor is the error model's at 1x); it is reset here.
+            whose default sensor is the error model's at 1x); it is reset here unless
+            ``start="here"``.
         model: a trained :class:`~peginhole.learn.direction_mlp.DirectionModel` (or any
             callable wrench -> label in 0..3).
         start_offset: ``(2,)`` start error of the peg from the hole centre [m].
@@ -384,6 +411,7 @@ def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings
             ``"slide"`` (the move executed in contact by the hybrid controller).
         errors: the measurement-error model the search meets (tare at the start, drift per
             move, a tilt per press; default: the model at 1x).
+        start: ``"touch_down"`` (reset at ``start_offset`` and press) or ``"here"`` (no reset).
         render: also collect one RGB frame per move (returned in ``result.frames``).
 
     Returns:
@@ -394,7 +422,7 @@ def search_hole(env, model, start_offset, *, seed: int = 0, press: PressSettings
     loop = ForceLoop(env, press)
     if render:
         loop.frames = []
-    probe = SimProbe(loop, seed=seed, mode=mode, errors=errors)
+    probe = SimProbe(loop, seed=seed, mode=mode, errors=errors, start=start)
     result = run_search(MLPGuided(model, step), probe, start_offset, max_steps=max_steps,
                         max_offset=max_offset)
     return SimSearch(**vars(result), fz=np.array(loop.fz_trace), moves=np.array(loop.moves, int),
@@ -472,6 +500,6 @@ def lateral_force_against_moves(results: list[SearchResult]) -> np.ndarray:
     return np.concatenate(out) if out else np.zeros(0)
 
 
-__all__ = ["DROP_THRESHOLD", "MLPGuided", "MOVE_MODES", "PECK_LIFT", "RandomWalk", "SEARCH_STEP", "STRATEGIES",
+__all__ = ["DROP_THRESHOLD", "MLPGuided", "MOVE_MODES", "PECK_LIFT", "PROBE_STARTS", "RandomWalk", "SEARCH_STEP", "STRATEGIES",
            "SearchResult", "SearchStrategy", "SimProbe", "SimSearch", "Spiral", "force_regulated", "is_cycling",
            "lateral_force_against_moves", "min_moves", "run_search", "search_hole", "spiral_arc_length"]

@@ -134,6 +134,8 @@ class FuzzyQLearner:
                                  f"[0, {a.size - 1}]")
         self.default_action = int(default_action)
         self._pending: tuple[np.ndarray, np.ndarray] | None = None
+        self.last_transition: tuple[np.ndarray, np.ndarray] | None = None
+        """``(phi(X_t), chosen action indices)`` of the transition the last :meth:`update` learned from"""
 
     # -- parameters ---------------------------------------------------------------------
     @property
@@ -213,8 +215,21 @@ class FuzzyQLearner:
             self._phi(x_next)  # same input contract whether or not it is used
         td = float(reward) + self.discount * next_value - q_taken  # eq. 7
         self.q[rows, chosen] += self.learning_rate * td * phi  # eq. 6 (phi-weighted)
+        self.last_transition = (phi, chosen)
         self._pending = None
         return td
+
+    def credit(self, transitions: Sequence[tuple[np.ndarray, np.ndarray]], amount: float) -> None:
+        """Add a reward of ``amount`` to each of ``transitions`` (``(phi, chosen)`` pairs, as
+        :attr:`last_transition` holds after each :meth:`update`), without bootstrapping:
+        ``q(S_i, a'_i) += beta * amount * phi_i`` per transition -- eq. 6 with a TD error of
+        ``amount``. Used to place a reward that is known only at the end of an episode (the
+        success bonus of eq. 9) on the steps that earned it instead of on the last one.
+        """
+        _check_number(f"{self.name}: amount", amount)
+        rows = np.arange(self.n_rules)
+        for phi, chosen in transitions:
+            self.q[rows, chosen] += self.learning_rate * float(amount) * phi
 
     def _phi(self, x: np.ndarray | Sequence[float]) -> np.ndarray:
         x = np.asarray(x, dtype=float)
@@ -320,6 +335,18 @@ class DirectionalFQL:
         return np.array([lr.update(ri, s, terminal)
                          for lr, ri, s in zip(self.learners.values(), r, next_states)])
 
+    def last_transitions(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Every direction's :attr:`FuzzyQLearner.last_transition`, in :attr:`names` order."""
+        return [lr.last_transition for lr in self.learners.values()]
+
+    def credit(self, transitions: Sequence[Sequence[tuple[np.ndarray, np.ndarray]]],
+               amounts: float | Sequence[float]) -> None:
+        """:meth:`FuzzyQLearner.credit` for every direction: ``transitions`` one list per step of
+        :meth:`last_transitions`, ``amounts`` one per direction or one shared scalar."""
+        a = np.broadcast_to(np.asarray(amounts, dtype=float), (len(self),))
+        for k, lr in enumerate(self.learners.values()):
+            lr.credit([step[k] for step in transitions], float(a[k]))
+
     def q_tables(self) -> dict[str, np.ndarray]:
         """A copy of every direction's q-table (for saving a learned policy)."""
         return {n: lr.q.copy() for n, lr in self.learners.items()}
@@ -336,8 +363,10 @@ class DirectionalFQL:
         return [np.asarray(s, dtype=float) for s in states]
 
 
-def state_inputs(twist: np.ndarray | Sequence[float], wrench: np.ndarray | Sequence[float]) -> np.ndarray:
-    """The state pair of every direction, shape ``(6, 2)``: ``(V_j, F_j)`` in :data:`peginhole.axes.AXES` order.
+def state_inputs(twist: np.ndarray | Sequence[float], wrench: np.ndarray | Sequence[float],
+                 depth: float | None = None) -> np.ndarray:
+    """The state pair of every direction, shape ``(6, 2)``: ``(V_j, F_j)`` in :data:`peginhole.axes.AXES` order;
+    with ``depth`` given, ``(6, 3)``: ``(V_j, F_j, depth)`` (the same third input for all six).
 
     Section IV-B gives the state of ``B_d^rx`` as ``{V_rx, M_x}`` and says "the other
     directions' parameters are similar"; read literally, direction ``j`` uses its own velocity
@@ -350,34 +379,40 @@ def state_inputs(twist: np.ndarray | Sequence[float], wrench: np.ndarray | Seque
     Args:
         twist: ``[Vx, Vy, Vz, Vrx, Vry, Vrz]`` in [m/s] and [rad/s].
         wrench: ``[Fx, Fy, Fz, Mx, My, Mz]`` in [N] and [N m].
+        depth: an extra input shared by all directions (not in the paper's state; e.g. the
+            insertion depth as a fraction of the goal depth), or None.
     """
     v = np.asarray(twist, dtype=float)
     f = np.asarray(wrench, dtype=float)
     if v.shape != (6,) or f.shape != (6,):
         raise ParameterError(
             f"twist and wrench must have 6 components each, got shapes {v.shape} and {f.shape}")
-    return np.stack([v, f], axis=1)
+    if depth is None:
+        return np.stack([v, f], axis=1)
+    _check_number("depth", depth)
+    return np.stack([v, f, np.full(6, float(depth))], axis=1)
 
 
-def linear_epsilon(episode: int, episodes: int, start: float, end_fraction: float) -> float:
+def linear_epsilon(episode: int, start: float, end_episode: int) -> float:
     """An exploration schedule that ends: ``start`` at episode 0, falling linearly to 0 at
-    episode ``end_fraction * episodes`` and 0 from there on (0-based ``episode``).
+    episode ``end_episode`` and 0 from there on (0-based ``episode``). The schedule is fixed in
+    episodes, so the first episodes of a long run explore exactly as a short run does.
 
     Args:
-        episode: the episode about to run, ``0 <= episode < episodes``.
-        episodes: training episodes in all.
+        episode: the episode about to run, ``>= 0``.
         start: epsilon of the first episode, in [0, 1].
-        end_fraction: the fraction of the training after which exploration has ended, in (0, 1].
+        end_episode: the first episode without exploration, ``>= 1``.
     """
-    for name, v in (("episode", episode), ("episodes", episodes)):
+    for name, v in (("episode", episode), ("end_episode", end_episode)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
             raise ParameterError(f"{name} = {v!r} must be an integer")
-    if episodes < 1 or not 0 <= episode < episodes:
-        raise ParameterError(f"episode = {episode!r} must lie in [0, episodes = {episodes!r})")
+    if episode < 0:
+        raise ParameterError(f"episode = {episode!r} must be >= 0")
+    if end_episode < 1:
+        raise ParameterError(f"end_episode = {end_episode!r} must be >= 1")
     _check_number("start", start)
     check_range("start", start, 0.0, 1.0)
-    _check_open_closed("end_fraction", end_fraction, 0.0, 1.0)
-    return float(start * max(0.0, 1.0 - episode / (end_fraction * episodes)))
+    return float(start * max(0.0, 1.0 - episode / end_episode))
 
 
 def percentile_ranges(samples: np.ndarray | Sequence[Sequence[float]], lo: float, hi: float,

@@ -167,11 +167,14 @@ class FuzzyReward:
         step_max: step translation graded VG [m]; default ``2 goal_depth / k_max``.
         force_max: force magnitude graded VB [N].
         moment_max: moment magnitude graded VB [N m].
+        failure_penalty: subtracted from the reward of a step that breaks the safety bound
+            (``unsafe``), >= 0. The paper has none (0): an unsafe step that ends the episode
+            then ends it with a terminal value of 0, above what going on would be worth.
     """
 
     def __init__(self, *, goal_depth: float = GOAL_DEPTH, k_max: int = K_MAX,
                  step_max: float | None = None, force_max: float = FORCE_MAX,
-                 moment_max: float = MOMENT_MAX) -> None:
+                 moment_max: float = MOMENT_MAX, failure_penalty: float = 0.0) -> None:
         check_positive("goal_depth", goal_depth)
         if isinstance(k_max, bool) or not isinstance(k_max, (int, np.integer)) or k_max < 1:
             raise ParameterError(f"k_max = {k_max!r} must be a positive integer")
@@ -180,6 +183,10 @@ class FuzzyReward:
         check_positive("step_max", step_max)
         check_positive("force_max", force_max)
         check_positive("moment_max", moment_max)
+        if isinstance(failure_penalty, bool) or not isinstance(failure_penalty, (int, float, np.number)) \
+                or not np.isfinite(failure_penalty) or failure_penalty < 0:
+            raise ParameterError(f"failure_penalty = {failure_penalty!r} must be a finite number >= 0")
+        self.failure_penalty = float(failure_penalty)
         self.goal_depth = float(goal_depth)
         self.k_max = int(k_max)
         self.step_max = float(step_max)
@@ -230,18 +237,21 @@ class FuzzyReward:
 
     def reward(self, depth: np.ndarray | float, step: np.ndarray | float,
                force: np.ndarray | float, moment: np.ndarray | float, *,
-               k: int, success: bool) -> np.ndarray:
-        """Eq. 8 for step ``k``: ``r2``, plus ``r1`` if the episode ends successfully here."""
-        if not isinstance(success, (bool, np.bool_)):
-            raise ParameterError(f"success = {success!r} must be True or False")
+               k: int, success: bool, unsafe: bool = False) -> np.ndarray:
+        """Eq. 8 for step ``k``: ``r2``, plus ``r1`` if the episode ends successfully here, minus
+        :attr:`failure_penalty` if the step broke the safety bound."""
+        for name, flag in (("success", success), ("unsafe", unsafe)):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise ParameterError(f"{name} = {flag!r} must be True or False")
         bonus = self.r1(k)  # validates k whether or not the episode succeeded
         if not success:
             bonus = 0.0
-        return self.r2(depth, step, force, moment) + bonus
+        penalty = self.failure_penalty if unsafe else 0.0
+        return self.r2(depth, step, force, moment) + bonus - penalty
 
     def __repr__(self) -> str:
         return (f"FuzzyReward(goal_depth={self.goal_depth}, k_max={self.k_max}, step_max={self.step_max}, "
-                f"force_max={self.force_max}, moment_max={self.moment_max})")
+                f"force_max={self.force_max}, moment_max={self.moment_max}, failure_penalty={self.failure_penalty})")
 
 
 

@@ -1,12 +1,15 @@
-"""Figures of notebook 02 (paper 000, inserting phase and entire process). Figures are
-returned, never shown or saved here."""
+"""Figures and tables of notebook 02 (paper 000, inserting phase and entire process). Figures are
+returned, never shown or saved here; tables are rows of dicts for
+:func:`peginhole.tables.markdown_table`."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
+from peginhole import stats
 from peginhole.plotting import curve_with_ci, mean_ci, plt
 
 CONTROL_DT = 0.008  # [s] control period of the traces (one row of a wrench trace)
@@ -14,35 +17,29 @@ AXES = ("x", "y", "z")
 
 
 def training_curves(steps: np.ndarray, rewards: np.ndarray, *, smooth: int = 5, k_max: int | None = None,
-                    paper_convergence: int | None = None, eval_episode: np.ndarray | None = None,
-                    eval_steps: np.ndarray | None = None, eval_rewards: np.ndarray | None = None,
-                    references: Mapping[str, tuple[float, float]] | None = None,
-                    explore_end: float | None = None):
+                    paper_convergence: int | None = None, greedy_start: int | None = None,
+                    references: Mapping[str, tuple[float, float]] | None = None):
     """Fig. 10: assembly steps and accumulated reward per training episode, mean and 95% CI over
-    seeds; optionally the greedy evaluation episodes (seeds x checkpoints, at ``eval_episode``
-    training episodes done), horizontal ``references`` (label -> (steps, reward), e.g. the
-    constant controller and the best fixed damping) and the episode where exploration ended."""
+    seeds (thin lines: single seeds); the greedy phase (from episode ``greedy_start``, no
+    exploration) shaded, horizontal ``references`` (label -> (steps, reward), e.g. the constant
+    controller and the best fixed damping), the step cap and the paper's convergence episode."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     x = np.arange(1, steps.shape[1] + 1) + (smooth - 1)
-    evals = (eval_steps, eval_rewards)
     for k, (ax, data, label) in enumerate(((axes[0], steps, "assembly steps"), (axes[1], rewards, "accumulated reward"))):
         for c in data:
             ax.plot(np.arange(1, c.size + 1), c, color="0.6", lw=0.5, alpha=0.5)
-        curve_with_ci(ax, data, x=x, smooth=smooth, label=f"training, mean of {data.shape[0]} seeds ({smooth}-episode average)")
-        if eval_episode is not None and evals[k] is not None:
-            mean, half = mean_ci(np.asarray(evals[k], float))
-            ax.errorbar(eval_episode, mean, yerr=half, fmt="o-", ms=3, lw=1, capsize=2, color="C2",
-                        label="greedy evaluation (95% CI)")
+        curve_with_ci(ax, data, x=x, smooth=smooth, color="C0",
+                      label=f"training, mean of {data.shape[0]} seeds ({smooth}-episode average)")
         for j, (name, ref) in enumerate((references or {}).items()):
-            ax.axhline(ref[k], color=f"C{3 + j}", ls="--", lw=1, label=name)
-        ax.set_xlabel("episode")
-        ax.set_ylabel(label)
+            ax.axhline(ref[k], color=("C2", "C4", "C5")[j % 3], ls="--", lw=1.2, label=name)
+        if greedy_start is not None:
+            ax.axvspan(greedy_start, steps.shape[1], color="C1", alpha=0.08, lw=0, label="greedy phase (no exploration)")
         if paper_convergence and paper_convergence <= 1.2 * steps.shape[1]:
             ax.axvline(paper_convergence, color="k", ls=":", lw=1, label="paper: converged")
-        if explore_end is not None:
-            ax.axvline(explore_end, color="0.4", ls="-.", lw=0.8, label="exploration ends")
+        ax.set_xlabel("episode")
+        ax.set_ylabel(label)
     if k_max:
-        axes[0].axhline(k_max, color="r", ls="--", lw=0.8, label="k_max")
+        axes[0].axhline(k_max, color="r", ls="-", lw=2.0, alpha=0.5, label=f"k_max = {k_max} (cap)")
     axes[0].legend(frameon=False, fontsize=7)
     fig.suptitle("Fig. 10: fuzzy Q-learning training (thin lines: single seeds)")
     fig.tight_layout()
@@ -166,7 +163,8 @@ def damping_sweep(scales: Sequence[float], steps, peak_force, peak_moment, succe
 
 
 def phase_means(phases: Sequence[str], means: np.ndarray, *, title: str):
-    """Fig. 14: mean |force| and |moment| components per phase (tasks x phases x 6)."""
+    """Fig. 14: mean |force| and |moment| components per phase (tasks x phases x 6), mean and 95%
+    CI over the tasks. The paper's Fig. 14 prints no numbers, so nothing of the paper is drawn."""
     fig, axes = plt.subplots(1, len(phases), figsize=(4 * len(phases), 3.2), squeeze=False)
     labels = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
     for j, ph in enumerate(phases):
@@ -195,3 +193,129 @@ def snapshots(frames: Sequence[np.ndarray], *, n: int = 6, title: str = ""):
     fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+# ---------------------------------------------------------------- tables (rows for markdown_table)
+def _ci(values, pct: bool = False) -> str:
+    return stats.t_interval(values).text(".1f" if pct else ".3g", scale=100.0 if pct else 1.0, unit="%" if pct else "")
+
+
+def action_rows(settings) -> list[dict[str, Any]]:
+    """Per direction: the baseline and the action set in paper numbers and SI (``settings``: the
+    notebook's ``Settings``)."""
+    paper, si, b = settings.action_sets_paper(), settings.action_sets(), settings.constant_si()
+    return [{"direction": d, "baseline (paper)": f"{settings.constant_b[i]:g}",
+             "action set (paper)": ", ".join(f"{v:.4g}" for v in paper[d]),
+             "action set (SI)": ", ".join(f"{v:.4g}" for v in si[d]) + f" (baseline {b[i]:.4g})",
+             "unit": "N s/m" if i < 3 else "N m s/rad"} for i, d in enumerate(paper)]
+
+
+def calibration_rows(settings, rollouts: Sequence[dict[str, np.ndarray]], input_percentiles: Sequence[float],
+                     input_names: Mapping[str, Sequence[str]]) -> list[dict[str, Any]]:
+    """Per direction and input: the calibrated range beside the whole span of the baseline's states."""
+    states = np.concatenate([r["states"] for r in rollouts])
+    lo, hi = input_percentiles
+    rows = []
+    for i, (d, names) in enumerate(input_names.items()):
+        for k, name in enumerate(names):
+            a, b = settings.input_ranges[i][k]
+            rows.append({"direction": d, "input": name, f"range ({lo:g}-{hi:g} %)": f"{a:.3g} .. {b:.3g}",
+                         "observed min .. max": f"{states[:, i, k].min():.3g} .. {states[:, i, k].max():.3g}",
+                         "unit": ("m/s" if i < 3 else "rad/s") if k == 0 else ("N" if i < 3 else "N m")})
+    return rows
+
+
+def ceiling_rows(ceiling: dict[str, Any], settings) -> list[dict[str, Any]]:
+    """Every candidate of the best-fixed-damping search (paper numbers), best reward first."""
+    paper = settings.action_sets_paper()
+    rows = []
+    for c in sorted(ceiling["tried"], key=lambda c: -c["reward"]):
+        row = {d: f"{paper[d][j]:.4g}" for d, j in zip(paper, c["index"])}
+        chosen = " (chosen)" if tuple(c["index"]) == tuple(ceiling["index"]) else ""
+        row.update({"accumulated reward": f"{c['reward']:.3f}{chosen}", "steps": c["steps"],
+                    "success": c["success"], "peak abs F [N]": c["peak_force"], "lost to contact": c["contact_cost"]})
+        rows.append(row)
+    return rows
+
+
+def contact_ranking_rows(ceiling: dict[str, Any]) -> list[dict[str, Any]]:
+    """Over the constant dampings the ceiling search tried, the Kendall rank correlation of the
+    accumulated reward with the steps, the peak force and the contact cost, and the contact
+    cost's share of the reward's spread."""
+    from scipy.stats import kendalltau
+
+    tried = ceiling["tried"]
+    rew = np.array([c["reward"] for c in tried])
+    rows = []
+    for key, label in (("steps", "steps"), ("peak_force", "peak abs F"), ("contact_cost", "reward lost to contact")):
+        v = np.array([c[key] for c in tried])
+        tau = kendalltau(rew, v).statistic if np.ptp(v) > 0 and np.ptp(rew) > 0 else float("nan")
+        rows.append({"reward ranked against": label, "Kendall tau over the candidates": f"{tau:+.2f}"})
+    cost = np.array([c["contact_cost"] for c in tried])
+    share = float(np.std(cost) / np.std(rew)) if np.std(rew) > 0 else float("nan")
+    rows.append({"reward ranked against": "(spread of the contact cost / spread of the reward)",
+                 "Kendall tau over the candidates": f"{share:.2f}"})
+    return rows
+
+
+def greedy_rows(results: Sequence[dict[str, Any]], seeds: Sequence[int], window: int, start: int,
+                tilt: float) -> list[dict[str, Any]]:
+    """Per seed: the first window and the greedy phase (mean, sd over its episodes) of the
+    training steps, and the evaluation runs from ``tilt`` of the final greedy policy, the policy
+    frozen at the end of exploration, the constant controller and the best fixed damping (mean
+    steps, successful runs)."""
+    steps = np.array([r["train_steps"] for r in results], dtype=float)
+    g_mean, g_sd = stats.segment_summary(steps, start)
+    labels = {"learned": "final policy", "frozen": f"frozen at {start}", "constant": "constant", "ceiling": "best fixed"}
+    rows = []
+    for i, (seed, r) in enumerate(zip(seeds, results)):
+        row = {"seed": seed, f"first {window} episodes": steps[i, :window].mean(),
+               f"greedy phase {start}-{steps.shape[1]}: mean": g_mean[i], "sd": g_sd[i]}
+        for name, label in labels.items():
+            e = r["eval"][name][float(tilt)]
+            row[f"{label}, {len(e)} runs"] = f"{np.mean([x['steps'] for x in e]):.1f} ({sum(x['success'] for x in e)} ok)"
+        rows.append(row)
+    return rows
+
+
+def sensitivity_rows(arms: Mapping[str, Sequence[dict[str, Any]]], window: int, start: int, stop: int,
+                     reference: str) -> list[dict[str, Any]]:
+    """The sensitivity table: per arm (name -> one training record per seed; ``reference`` the
+    paper's setting), over episodes ``start``-``stop`` (its greedy phase): the steps and the
+    reward (mean over the phase, then mean and 95% CI over seeds), the steps reduction from the
+    first ``window`` episodes, the steps' difference from the reference arm paired by seed, the
+    training success rate and the episodes that broke the safety bound."""
+    def cur(recs, key):
+        return np.array([r[key][:stop] for r in recs], dtype=float)
+
+    ref = stats.segment_summary(cur(arms[reference], "train_steps"), start, stop)[0]
+    rows = []
+    for name, recs in arms.items():
+        steps = cur(recs, "train_steps")
+        g_steps = stats.segment_summary(steps, start, stop)[0]
+        g_rew = stats.segment_summary(cur(recs, "train_reward"), start, stop)[0]
+        first = steps[:, :window].mean(axis=1)
+        n = min(len(g_steps), len(ref))
+        rows.append({"arm": name, "seeds": len(recs), "greedy-phase steps": _ci(g_steps),
+                     "steps reduction": _ci((first - g_steps) / first, pct=True), "greedy-phase reward": _ci(g_rew),
+                     "steps minus the paper's": "-" if name == reference else _ci(g_steps[:n] - ref[:n]),
+                     "training success": f"{cur(recs, 'train_success').mean():.2f}",
+                     "unsafe episodes": int(cur(recs, "train_unsafe").sum())})
+    return rows
+
+
+def entire_rows(tasks: Sequence[Mapping[str, Sequence[dict[str, Any]]]], arms: Sequence[str]) -> list[dict[str, Any]]:
+    """Per insertion arm: tasks, searches that found the hole, insertions after a found hole, task
+    successes with their exact binomial interval, mean insertion steps, unsafe tasks."""
+    rows = []
+    for arm in arms:
+        recs = [t for seed_tasks in tasks for t in seed_tasks[arm]]
+        found = [t for t in recs if t["search_success"]]
+        ins = [t for t in found if t["insert_success"]]
+        ok = stats.binomial_interval(sum(bool(t["success"]) for t in recs), len(recs))
+        rows.append({"insertion": arm, "tasks": len(recs), "search found the hole": len(found),
+                     "inserted after a found hole": f"{len(ins)}/{len(found)}",
+                     "task success, 95% CI": ok.text(),
+                     "mean insertion steps": float(np.mean([t["insert_steps"] for t in ins])) if ins else float("nan"),
+                     "unsafe tasks": sum(bool(t["unsafe"]) for t in recs)})
+    return rows
