@@ -988,10 +988,10 @@ claims:
     note: >-
       "the algorithm rapidly converged after 160 episodes". Threshold 1.5 x 160 (see
       header). Convergence episode: the first episode after which a moving average of
-      assembly steps stays within a band of its final value; the notebook states the window
-      and band. The measured episode cannot exceed the number of episodes trained, so with
-      160 training episodes the claim cannot fail (not testable, cap_param); training past
-      240 episodes would make it testable.
+      assembly steps stays within a band of its final value (peginhole.stats.settling_episode);
+      the notebook states the window and band. The measured episode cannot exceed the number
+      of episodes trained, so with 240 or fewer training episodes the claim cannot fail (not
+      testable, cap_param); the notebook trains 280, so it can.
   - id: p1.fig10.steps_reduction
     notebook: "02"
     source: "Fig. 10 / Section IV-B"
@@ -1000,9 +1000,12 @@ claims:
     unit: fraction
     compare: {kind: at_least, threshold: 0.09, cap: k_max}
     note: >-
-      "The assembly steps decreased by approximately 18%". Measured as (steps early in
-      training - steps after convergence) / steps early in training, each a mean over a
-      window of episodes that the notebook states. at_least half the stated value (header).
+      "The assembly steps decreased by approximately 18%". Measured per seed as (first
+      window - greedy phase) / first window: the mean steps of the first training episodes
+      (a window the notebook states) against the mean over every episode after exploration
+      has ended (the greedy phase), so that the verdict does not rest on one moment of a
+      curve that keeps moving. at_least half the stated value (header). The notebook prints
+      beside it the ceiling: the same reduction to the best fixed damping of the action set.
   - id: p1.fig10.reward_increase
     notebook: "02"
     source: "Fig. 10 / Section IV-B"
@@ -1012,8 +1015,9 @@ claims:
     compare: {kind: at_least, threshold: 0.105}
     note: >-
       "the accumulative reward of the entire episode increased by 21%". The reward (8) can be
-      negative (r2 <= 0 every step), so the increase is measured as (late - early) / |early|
-      over the same windows as p1.fig10.steps_reduction. at_least half the stated value.
+      negative (r2 <= 0 every step), so the increase is measured as (greedy phase - first
+      window) / |first window| over the same episodes as p1.fig10.steps_reduction. at_least
+      half the stated value.
   - id: p1.fig11.constant_impedance_succeeds
     notebook: "02"
     source: "Fig. 11 / Section IV-B"
@@ -1025,6 +1029,8 @@ claims:
       "both two methods executed the inserting phase successfully". The constant controller
       has M_d = 0.008 on six axes and B_d = [500 500 500 75 75]: only five damping values are
       printed for six axes; the notebook takes 75 for the sixth (rotation about z) and says so.
+      Per seed: the final greedy policy and the constant controller each complete at least
+      90 % of their runs from the training start (10 sensor-noise seeds per learning seed).
   - id: p1.fig11.fewer_steps_than_constant
     notebook: "02"
     source: "Fig. 11 / Section IV-B"
@@ -1033,9 +1039,9 @@ claims:
     unit: steps
     compare: {kind: paired, arms: [learned, constant], direction: less, cap: k_max}
     note: >-
-      Same start pose as in training. Per seed: the assembly steps of the learned policy and
-      of the constant controller, as a paired comparison (a failed run counts with the
-      50-step cap).
+      Same start pose as in training. Per seed: the assembly steps of the final greedy policy
+      and of the constant controller over the same sensor-noise seeds (10 per learning seed),
+      as a paired comparison of restricted means (a failed run counts with the 50-step cap).
   - id: p1.fig11.smaller_force_than_constant
     notebook: "02"
     source: "Fig. 11 / Section IV-B"
@@ -1045,7 +1051,7 @@ claims:
     compare: {kind: paired, arms: [learned, constant], direction: less}
     note: >-
       Per seed: the peak |F| (translational contact force) of the learned policy and of the
-      constant controller, as a paired comparison.
+      constant controller, each a mean over the same sensor-noise seeds, as a paired comparison.
   - id: p1.fig11.smaller_torque_than_constant
     notebook: "02"
     source: "Fig. 11 / Section IV-B"
@@ -1055,7 +1061,7 @@ claims:
     compare: {kind: paired, arms: [learned, constant], direction: less}
     note: >-
       Per seed: the peak |M| (contact moment) of the learned policy and of the constant
-      controller, as a paired comparison.
+      controller, each a mean over the same sensor-noise seeds, as a paired comparison.
   - id: p1.fig12.larger_contact_at_new_pose
     notebook: "02"
     source: "Fig. 12 / Section IV-B"
@@ -1063,10 +1069,13 @@ claims:
     paper_value: null
     unit: N
     compare: {kind: paired, arms: [new pose, training pose], direction: greater}
+    control: p1.fig12.learned_succeeds_new_pose
     note: >-
-      Per seed: the learned policy's peak |F| from the new pose and from the training pose,
-      as a paired comparison. The torques of the same sentence are
-      p1.fig12.larger_torque_at_new_pose.
+      Per seed: the learned policy's peak |F| from the new pose and from the training pose
+      (each a mean over its runs), as a paired comparison. The paper reads the loads of a
+      successful insertion from the new pose, so the claim is conditional on the learned
+      policy succeeding there (its control); a failed run wedges and its peak measures the
+      wedge. The torques of the same sentence are p1.fig12.larger_torque_at_new_pose.
   - id: p1.fig12.larger_torque_at_new_pose
     notebook: "02"
     source: "Fig. 12 / Section IV-B"
@@ -1074,7 +1083,11 @@ claims:
     paper_value: null
     unit: Nm
     compare: {kind: paired, arms: [new pose, training pose], direction: greater}
-    note: "Per seed: the learned policy's peak |M| from the new pose and from the training pose, as a paired comparison."
+    control: p1.fig12.learned_succeeds_new_pose
+    note: >-
+      Per seed: the learned policy's peak |M| from the new pose and from the training pose
+      (each a mean over its runs), as a paired comparison; conditional on the learned policy
+      succeeding from the new pose, as p1.fig12.larger_contact_at_new_pose.
   - id: p1.fig12.constant_fails_new_pose
     notebook: "02"
     source: "Fig. 12 / Section IV-B"
@@ -1087,7 +1100,8 @@ claims:
       Failure = goal depth (36 mm) not reached within the 50-step cap, or jamming / a force
       beyond the safety bound. The paper does not give the new angle; the notebook states
       the one it uses and that it is fixed before looking at the results. A negative claim:
-      its positive control is the same controller succeeding from the training pose.
+      its positive control is the same controller succeeding from the training pose. Per
+      seed: every run of the constant controller from the new pose fails.
   - id: p1.fig12.learned_succeeds_new_pose
     notebook: "02"
     source: "Fig. 12 / Section IV-B"
@@ -1095,7 +1109,9 @@ claims:
     paper_value: null
     unit: ""
     compare: {kind: holds}
-    note: "The \"X succeeds where Y fails\" claim together with p1.fig12.constant_fails_new_pose."
+    note: >-
+      The "X succeeds where Y fails" claim together with p1.fig12.constant_fails_new_pose.
+      Per seed: every run of the final greedy policy from the new pose succeeds.
   - id: p1.sec4c.entire_success_rate
     notebook: "02"
     source: "Section IV-C"
@@ -1106,10 +1122,13 @@ claims:
     note: >-
       "the task was executed 25 times with random initial positions ... a 100% success
       rate". The range of the random initial positions is not stated; the notebook uses
-      the search data range (+-10 mm per axis) and says so. Notebook 01's search starts the
-      peg upright, so the entire process has no initial angle error (corrected: an earlier
-      version of this note said the training angle error is used). The 25 tasks are dealt
-      out over the learning seeds; one value per seed (its success fraction).
+      the search data range (+-10 mm per axis) and says so. One simulation per task: the
+      approach lowers the peg onto the plate, the search (notebook 01's committed classifier)
+      starts where the approach left it, the insertion (the seed's learned policy) where the
+      search left it; the peg keeps the training tilt (4 deg about x) until the insertion.
+      The 25 tasks are dealt out over the learning seeds; one value per seed (its success
+      fraction); the notebook also gives the count over all tasks with its exact binomial
+      interval, and a constant-damping insertion on the same tasks.
 
   # ======================================================================================
   # p2: Hou et al., FLDVTSP-RL (paper 001) -> notebook 03

@@ -179,7 +179,7 @@ def test_a_cycle_is_found(tmp_path):
 
 MAX_LINES = 700
 """a module one can read in one sitting; above it a module is two concepts"""
-OVER_MAX = {"experiments/fuzzy_q_insert.py": "#30", "experiments/gvf_fldvtsp.py": "#28"}
+OVER_MAX = {"experiments/gvf_fldvtsp.py": "#28"}
 """the modules still above MAX_LINES, each with the issue that splits it"""
 
 

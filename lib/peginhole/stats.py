@@ -236,7 +236,7 @@ def binomial_interval(successes: int, n: int, confidence: float = CONFIDENCE) ->
             raise StatsError(f"{name} must be an integer count, got {v!r}")
     if n < 1 or not 0 <= successes <= n:
         raise StatsError(f"a binomial count needs 0 <= successes <= n and n >= 1, got {successes} of {n}")
-    ci = _sp.binomtest(int(successes), int(n)).proportion_ci(confidence_level=confidence, method="exact")
+    ci = _scipy_stats().binomtest(int(successes), int(n)).proportion_ci(confidence_level=confidence, method="exact")
     return Proportion(int(successes), int(n), float(ci.low), float(ci.high))
 
 

@@ -20,7 +20,8 @@ simulation) in :mod:`peginhole.control.entire_process`; notebook 01's search cla
 - :func:`search_classifier`, :func:`entire_process_seed` -- Section IV-C;
 - readers of the results for the claims (the learning-curve statistics are
   :func:`peginhole.stats.segment_summary` and :func:`peginhole.stats.settling_episode`; the
-  tables are rows built in :mod:`peginhole.plotting.insertion`), CSV records.
+  tables, and the CSV and NPZ files beside the figures, are built in
+  :mod:`peginhole.plotting.insertion`).
 
 Units: SI at every function boundary (m, N, N m, s, rad); ``Config`` fields carry their unit in
 the name (``_mm``, ``_deg``, ``_n``) because papermill parameters are literals a reader types.
@@ -30,7 +31,6 @@ Damping values in ``Config`` are in the paper's (unitless) numbers, converted on
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -46,12 +46,14 @@ from peginhole.config import NotebookConfig, ParameterError, bounded
 from peginhole.control.damping_insertion import Episode, constant_policy, rollout
 from peginhole.control.entire_process import run_arms
 from peginhole.control.force_loop import PressSettings
+from peginhole.control.measurement import MeasurementErrors
 from peginhole.envs.impedance import VariableImpedanceWrapper, paper_gains_to_si
 from peginhole.learn import direction_mlp as dm
 from peginhole.learn.fql import DirectionalFQL, linear_epsilon, percentile_ranges
 from peginhole.learn.fuzzy_reward import GRADE_CENTRES, FuzzyReward, fig5_inputs
 from peginhole.ledger import paper_value
 from peginhole.seeding import seed_everything, spawn_seeds
+from peginhole.sim.ft_sensor import FTSensorSpec
 
 # the paper's method settings (defaults of Config)
 PAPER_CONSTANT_B = (500.0, 500.0, 500.0, 75.0, 75.0, 75.0)  # IV-B; 5 values printed, 6th = 75
@@ -74,9 +76,9 @@ class Config(NotebookConfig):
 
     seeds: int = bounded(5, 1, 50)
     """independent learning seeds (0, 1, ..., seeds-1); every mean and CI is over these"""
-    episodes: int = bounded(320, 4, 2000)
-    """FQL training episodes per seed (twice the paper's ~160, so that its convergence claim can fail)"""
-    explore_episodes: int = bounded(80, 1, 2000)
+    episodes: int = bounded(280, 4, 2000)
+    """FQL training episodes per seed (1.75 x the paper's ~160: its convergence claim, at most 240, can fail)"""
+    explore_episodes: int = bounded(60, 1, 2000)
     """exploration falls linearly from epsilon_start to 0 at this episode and stays 0 after it (the greedy phase)"""
     k_max: int = bounded(50, 5, 500)
     """maximum assembly steps per episode (paper: 50)"""
@@ -130,7 +132,7 @@ class Config(NotebookConfig):
     """sensor-noise seeds per candidate in the search for the best fixed damping of the action set"""
     sensitivity_seeds: int = bounded(3, 1, 20)
     """learning seeds per arm of the sensitivity study (seeds 0, 1, ...: the headline's first ones)"""
-    sensitivity_episodes: int = bounded(120, 2, 2000)
+    sensitivity_episodes: int = bounded(100, 2, 2000)
     """training episodes per arm of the sensitivity study; its greedy phase runs from explore_episodes to here"""
     sensitivity_discounts: list[float] = bounded([0.9, 0.95], 0.0, 0.99)
     """the discounts gamma tried beside the paper's 0.5"""
@@ -160,7 +162,7 @@ class Config(NotebookConfig):
                                        "calibration_runs": 2, "eval_noise_seeds": 2, "sweep_noise_seeds": 1,
                                        "ceiling_seeds": 1, "sensitivity_seeds": 1, "sensitivity_episodes": 6,
                                        "sensitivity_discounts": [0.9], "entire_tasks": 2, "entire_range_mm": 2.0,
-                                       "approach_height_mm": 2.0, "max_search_steps": 20, "search_train_stride": 10,
+                                       "approach_height_mm": 2.0, "max_search_steps": 40, "search_train_stride": 2,
                                        "render_gif": False}
 
     def check(self) -> None:
@@ -239,7 +241,7 @@ class Settings:
     learning_rate: float = 0.3
     discount: float = 0.5
     epsilon_start: float = 0.2
-    explore_episodes: int = 80  # [episodes] exploration ends here
+    explore_episodes: int = 60  # [episodes] exploration ends here
     q_init: str = "neutral"  # "neutral" (q_neutral) or "zero"
     depth_input: bool = False  # the depth (fraction of the goal) as a third FQL input
     bonus_credit: str = "last step"  # where the learner is credited r1 (control.damping_insertion.BONUS_CREDITS)
@@ -295,14 +297,16 @@ class Settings:
 
 # ---------------------------------------------------------------- the env, the learner, one episode
 def make_env(settings: Settings, *, render: bool = False, init_height_mm: float = 1.0,
-             terminate_on_unsafe: bool = True) -> VariableImpedanceWrapper:
+             terminate_on_unsafe: bool = True, sensor: FTSensorSpec | None = None) -> VariableImpedanceWrapper:
     """``peginhole/Insert-v0`` (30 mm peg, 40 mm hole, aluminium friction, F/T noise on) under the
-    six-direction impedance controller of eq. (1) with the damping as the action."""
+    six-direction impedance controller of eq. (1) with the damping as the action; ``sensor``: the
+    F/T sensor's figures (None: the env's default)."""
     s = settings
     inner = gym.make("peginhole/Insert-v0", clearance_mm=s.clearance * 1e3, goal_depth_mm=s.goal_depth * 1e3,
                      max_steps=10**9 if not terminate_on_unsafe else s.k_max * s.hold_steps + 1,
                      force_limit_n=s.force_limit, torque_limit_nm=s.torque_limit, init_height_mm=init_height_mm,
-                     terminate_on_unsafe=terminate_on_unsafe, render_mode="rgb_array" if render else None)
+                     terminate_on_unsafe=terminate_on_unsafe, render_mode="rgb_array" if render else None,
+                     sensor=sensor)
     sets = s.action_sets()
     lo = np.minimum([sets[d].min() for d in AXES], s.constant_si())
     hi = np.maximum([sets[d].max() for d in AXES], s.constant_si())
@@ -627,7 +631,8 @@ def search_classifier(path: str, stride: int = 1) -> dict[str, Any]:
     """Notebook 01's classifier: its saved training collection (``path``, the
     :meth:`~peginhole.learn.direction_mlp.DirectionDataset.load` format) and its fit (seed
     :data:`SEARCH_SEED`); with ``stride`` > 1 every ``stride``-th sample only (a quick run). The
-    force loop it was pressed with is read from the dataset's metadata."""
+    force loop it was pressed with is read from the dataset's metadata. Returns the ``model``,
+    the ``press`` settings, its ``held_out_accuracy`` (on the fit's held-out split) and ``n_samples``."""
     data = dm.DirectionDataset.load(path)
     if stride > 1:
         data = dm.DirectionDataset(data.data[::stride], data.labels[::stride], dict(data.meta))
@@ -638,7 +643,9 @@ def search_classifier(path: str, stride: int = 1) -> dict[str, Any]:
     press = PressSettings(force_target=float(m["force_target_n"]), force_band=float(m["force_band_n"]),
                           steady_steps=int(m["steady_steps"]), damping_z=float(m["damping_z_n_s_per_m"]))
     model = dm.train_direction_mlp(data, seed=SEARCH_SEED)
-    return {"model": model, "press": press, "metrics": dm.evaluate(model, data), "n_samples": len(data)}
+    test = model.test_index
+    held_out = float(np.mean(model.predict_features(data.features[test]) == data.labels[test]))
+    return {"model": model, "press": press, "held_out_accuracy": held_out, "n_samples": len(data)}
 
 
 def tasks_per_seed(n_tasks: int, n_seeds: int) -> int:
@@ -653,13 +660,16 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
     (:func:`peginhole.control.entire_process.run_arms`) from random start errors (uniform in
     +-``half_range`` [m] per axis), ``approach_height`` [m] above the plate, rotated ``tilt_deg``
     about x (held until the insertion), with the seed's learned policy (``learned``) and with the
-    constant controller (``constant``) as the insertion. Returns per arm one record per task and
-    the ``frames`` of the first learned task with ``render``."""
+    constant controller (``constant``) as the insertion. The scene's F/T sensor is the
+    measurement-error model's at 1x (the sensor notebook 01's classifier was trained with), and
+    the search meets the model's tare, drift and press tilts as in notebook 01. Returns per arm
+    one record per task and the ``frames`` of the first learned task with ``render``."""
     rng = np.random.default_rng([seed, 4])
     tasks = [(rng.uniform(-half_range, half_range, 2), int(rng.integers(2**31))) for _ in range(int(n_tasks))]
     policies = {"learned": build_learner(settings, np.random.default_rng(0), q=q).greedy,
                 "constant": constant_policy(settings.constant_si())}
-    env = make_env(settings, render=render, init_height_mm=approach_height * 1e3, terminate_on_unsafe=False)
+    env = make_env(settings, render=render, init_height_mm=approach_height * 1e3, terminate_on_unsafe=False,
+                   sensor=MeasurementErrors().sensor_spec())
     try:
         out, frames = run_arms(env, model, policies, settings.reward(), tasks, render_first=render, tilt_deg=tilt_deg,
                                press=press, max_search_steps=max_search_steps, depth_input=settings.depth_input)
@@ -668,54 +678,7 @@ def entire_process_seed(seed: int, settings: Settings, q: dict[str, np.ndarray],
     return {**out, "frames": frames}
 
 
-# ---------------------------------------------------------------- tabular records
-def write_training_npz(path, seeds: Sequence[int], results: Sequence[dict[str, Any]], explore_episodes: int,
-                       arms: dict[str, list[dict[str, Any]]] | None = None) -> None:
-    """The headline's training curves (seeds x episodes) and, per sensitivity arm, its own."""
-    keys = ("train_steps", "train_reward", "train_success", "train_unsafe", "train_epsilon")
-    data = {k.replace("train_", ""): curves(results, k) for k in keys}
-    for i, (name, recs) in enumerate((arms or {}).items()):
-        data[f"arm{i}_name"] = np.array(name)
-        for k in keys[:4]:
-            data[f"arm{i}_{k.replace('train_', '')}"] = curves(recs, k)
-    np.savez_compressed(path, seeds=np.array(seeds), explore_episodes=np.array(explore_episodes), **data)
-
-
-def write_evaluation_csv(results: Sequence[dict[str, Any]], seeds: Sequence[int], path) -> None:
-    """One row per seed, controller (learned, frozen, constant, ceiling = the best fixed damping),
-    tilt and run: steps, success, unsafe, reward, peak |F| [N], peak |M| [N m] (full float
-    precision, so that the ledger's entries can be rederived from the file)."""
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["seed", "controller", "tilt_deg", "run", "steps", "success", "unsafe", "reward",
-                    "peak_force_n", "peak_moment_nm"])
-        for seed, r in zip(seeds, results):
-            for c, by_tilt in r["eval"].items():
-                for t, evs in sorted(by_tilt.items()):
-                    for k, e in enumerate(evs):
-                        w.writerow([seed, c, t, k, e["steps"], int(e["success"]), int(e["unsafe"]), repr(float(e["reward"])),
-                                    repr(float(e["peak_force"])), repr(float(e["peak_moment"]))])
-
-
-def write_entire_csv(tasks: Sequence[dict[str, Any]], seeds: Sequence[int], path) -> None:
-    """One row per entire-process task and insertion arm: start error and where the approach
-    left the peg [mm], search and insertion outcomes."""
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["seed", "task", "insertion", "offset_x_mm", "offset_y_mm", "approach_end_x_mm", "approach_end_y_mm",
-                    "touched", "search_success", "search_moves", "search_reason", "insert_success", "insert_steps",
-                    "unsafe", "success"])
-        for seed, t in zip(seeds, tasks):
-            for arm in ("learned", "constant"):
-                for i, r in enumerate(t[arm]):
-                    w.writerow([seed, i, arm, f"{r['offset_mm'][0]:.3f}", f"{r['offset_mm'][1]:.3f}",
-                                f"{r['approach_end_mm'][0]:.3f}", f"{r['approach_end_mm'][1]:.3f}", int(r["touched"]),
-                                int(r["search_success"]), r["search_moves"], r["search_reason"], int(r["insert_success"]),
-                                r["insert_steps"], int(r["unsafe"]), int(r["success"])])
-
-
 __all__ = ["Config", "Settings", "baseline_rewards", "baseline_rollouts", "best_fixed_damping", "build_learner",
            "calibrate", "contact_grades", "curves", "damping_sweep", "entire_process_seed", "evaluate_seed",
            "failure_tilt", "fig12_tilt", "headline_seed", "increase", "insertion_frames", "make_env", "reduction",
-           "reward_signal", "runs", "search_classifier", "summary", "tasks_per_seed", "tilt_metrics", "train_seed",
-           "write_entire_csv", "write_evaluation_csv", "write_training_npz"]
+           "reward_signal", "runs", "search_classifier", "summary", "tasks_per_seed", "tilt_metrics", "train_seed"]

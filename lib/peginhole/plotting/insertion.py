@@ -1,8 +1,11 @@
-"""Figures and tables of notebook 02 (paper 000, inserting phase and entire process). Figures are
-returned, never shown or saved here; tables are rows of dicts for
-:func:`peginhole.tables.markdown_table`."""
+"""Figures, tables and the data files beside them for notebook 02 (paper 000, inserting phase and
+entire process). Figures are returned, never shown or saved here; tables are rows of dicts for
+:func:`peginhole.tables.markdown_table`; the data files (CSV, NPZ) are written at full float
+precision, so that the ledger's entries can be rederived from them."""
 
 from __future__ import annotations
+
+import csv
 
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -319,3 +322,53 @@ def entire_rows(tasks: Sequence[Mapping[str, Sequence[dict[str, Any]]]], arms: S
                      "mean insertion steps": float(np.mean([t["insert_steps"] for t in ins])) if ins else float("nan"),
                      "unsafe tasks": sum(bool(t["unsafe"]) for t in recs)})
     return rows
+
+
+def _stack(results: Sequence[dict[str, Any]], key: str) -> np.ndarray:
+    return np.array([r[key] for r in results], dtype=float)
+
+
+# ---------------------------------------------------------------- data files beside the figures
+def write_training_npz(path, seeds: Sequence[int], results: Sequence[dict[str, Any]], explore_episodes: int,
+                       arms: dict[str, list[dict[str, Any]]] | None = None) -> None:
+    """The headline's training curves (seeds x episodes) and, per sensitivity arm, its own."""
+    keys = ("train_steps", "train_reward", "train_success", "train_unsafe", "train_epsilon")
+    data = {k.replace("train_", ""): _stack(results, k) for k in keys}
+    for i, (name, recs) in enumerate((arms or {}).items()):
+        data[f"arm{i}_name"] = np.array(name)
+        for k in keys[:4]:
+            data[f"arm{i}_{k.replace('train_', '')}"] = _stack(recs, k)
+    np.savez_compressed(path, seeds=np.array(seeds), explore_episodes=np.array(explore_episodes), **data)
+
+
+def write_evaluation_csv(results: Sequence[dict[str, Any]], seeds: Sequence[int], path) -> None:
+    """One row per seed, controller (learned, frozen, constant, ceiling = the best fixed damping),
+    tilt and run: steps, success, unsafe, reward, peak |F| [N], peak |M| [N m] (full float
+    precision, so that the ledger's entries can be rederived from the file)."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["seed", "controller", "tilt_deg", "run", "steps", "success", "unsafe", "reward",
+                    "peak_force_n", "peak_moment_nm"])
+        for seed, r in zip(seeds, results):
+            for c, by_tilt in r["eval"].items():
+                for t, evs in sorted(by_tilt.items()):
+                    for k, e in enumerate(evs):
+                        w.writerow([seed, c, t, k, e["steps"], int(e["success"]), int(e["unsafe"]), repr(float(e["reward"])),
+                                    repr(float(e["peak_force"])), repr(float(e["peak_moment"]))])
+
+
+def write_entire_csv(tasks: Sequence[dict[str, Any]], seeds: Sequence[int], path) -> None:
+    """One row per entire-process task and insertion arm: start error and where the approach
+    left the peg [mm], search and insertion outcomes."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["seed", "task", "insertion", "offset_x_mm", "offset_y_mm", "approach_end_x_mm", "approach_end_y_mm",
+                    "touched", "search_success", "search_moves", "search_reason", "insert_success", "insert_steps",
+                    "unsafe", "success"])
+        for seed, t in zip(seeds, tasks):
+            for arm in ("learned", "constant"):
+                for i, r in enumerate(t[arm]):
+                    w.writerow([seed, i, arm, f"{r['offset_mm'][0]:.3f}", f"{r['offset_mm'][1]:.3f}",
+                                f"{r['approach_end_mm'][0]:.3f}", f"{r['approach_end_mm'][1]:.3f}", int(r["touched"]),
+                                int(r["search_success"]), r["search_moves"], r["search_reason"], int(r["insert_success"]),
+                                r["insert_steps"], int(r["unsafe"]), int(r["success"])])
