@@ -111,11 +111,17 @@ def test_force_loop_reaches_setpoint_within_bound_for_action_set(bz):
     assert info["depth_mm"] < 0.05  # pressing on the plate, not sinking into it
 
 
-def test_force_loop_below_stability_bound_overshoots():
-    """Below the action set (B_z = 250 N s/m) the 8 ms loop against the stiff arm's servo has
-    a gain above the stable range: the same press overshoots far beyond the bound."""
-    fz, _ = _press(250.0)
+@pytest.mark.parametrize("bz", (250.0, 1000.0 / 3.0))
+def test_force_loop_below_stability_bound_overshoots(bz):
+    """Below the action set the 8 ms loop against the stiff arm's servo has a gain above the
+    stable range: the same press overshoots far beyond the bound and breaks the 80 N safety
+    bound within a few periods. 1000/3 N s/m is the lowest factor of the paper's ratio (2/3 of
+    the baseline 500, notebook 02's low-damping arm): pressing on the flat plate it is unstable,
+    which is why the action set stops at 0.8x (inside the hole, with the contact on the chamfer
+    and the walls, notebook 02's sweep inserts at 2/3 x)."""
+    fz, info = _press(bz)
     assert fz.max() > PEAK_BOUND * 1.5
+    assert info["unsafe"] and fz.size < 20
 
 
 def test_stiffness_actions_extend_the_space():

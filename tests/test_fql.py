@@ -231,23 +231,20 @@ def test_bad_inputs_raise_one_line_errors():
 
 
 # ---------------------------------------------------------------- notebook 02's Fig. 10 measures
-def test_fig10_measures_on_curves_with_known_answers():
+def test_fig10_and_fig12_measures_on_known_answers():
+    """Fig. 10's steps reduction and reward increase (first window -> greedy phase, the curves'
+    statistics are peginhole.stats.segment_summary and settling_episode, tested there), the first
+    failing tilt of a controller and the tilt Fig. 12's loads are read at."""
     from peginhole.experiments import fuzzy_q_insert as fq
 
-    # steps fall from 50 to 40 after episode 20 and stay: the 5-episode average is within 10%
-    # (4 steps) of its final value 40 from the window of episodes 19-23 on (mean 44); the
-    # window 18-22 (mean 46) is still outside
-    steps = np.array([50.0] * 20 + [40.0] * 40)
-    assert fq.convergence_episode(steps, 5, 0.1) == 23
-    assert fq.steps_reduction(steps, 10) == pytest.approx(0.2)
-    rewards = np.array([-10.0] * 10 + [-8.0] * 50)
-    assert fq.reward_increase(rewards, 10) == pytest.approx(0.2)  # (-8 - -10) / |-10|
-    flat = np.full(30, 37.0)
-    assert fq.convergence_episode(flat, 5, 0.1) == 5  # converged from the first window
-    late = np.array([50.0] * 29 + [30.0])  # changes only at the very end: censored at the budget
-    assert fq.convergence_episode(late, 1, 0.1) == 30
-    assert fq.failure_tilt({2.0: {"success": True}, 6.0: {"success": False}, 8.0: {"success": False}}) == 6.0
-    assert fq.failure_tilt({2.0: {"success": True}}) == float("inf")
+    np.testing.assert_allclose(fq.reduction([50.0, 40.0], [40.0, 40.0]), [0.2, 0.0])
+    np.testing.assert_allclose(fq.increase([-10.0], [-8.0]), [0.2])  # (-8 - -10) / |-10|: the reward is negative
+    ok, bad = {"success": True}, {"success": False}
+    assert fq.failure_tilt({2.0: [ok, ok], 6.0: [ok, bad], 8.0: [bad, bad]}) == 6.0  # one failed run is a failure
+    assert fq.failure_tilt({2.0: [ok]}) == float("inf")
+    # the largest tilt above the training tilt with >= 80 % successful runs, wherever it lies
+    assert fq.fig12_tilt({4.0: 1.0, 6.0: 1.0, 8.0: 0.5, 10.0: 0.9}, 4.0) == 10.0
+    assert fq.fig12_tilt({2.0: 1.0, 4.0: 1.0, 6.0: 0.5}, 4.0) is None
 
 
 def test_notebook02_learners_use_the_paper_action_set_for_rotations():

@@ -93,3 +93,45 @@ def test_the_runner_and_the_ledger_import_without_scipy_stats():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split("\n")
     assert out[0] == "[]", out[0]
     assert out[1] == "True"
+
+
+# ---------------------------------------------------------------- success counts and learning curves
+def test_binomial_interval_known_answers():
+    """Clopper-Pearson: for k = n the lower end is (alpha/2)^(1/n), for k = 0 the upper end is
+    1 - (alpha/2)^(1/n); in between it brackets the rate."""
+    all_ok = stats.binomial_interval(25, 25)
+    assert all_ok.rate == 1.0 and all_ok.high == 1.0 and all_ok.low == pytest.approx(0.025 ** (1 / 25))
+    none = stats.binomial_interval(0, 5)
+    assert none.low == 0.0 and none.high == pytest.approx(1 - 0.025 ** (1 / 5))
+    mid = stats.binomial_interval(12, 25)
+    assert mid.low < 12 / 25 < mid.high and mid.text().startswith("12/25 = 0.48 [")
+    for k, n in ((6, 5), (0, 0), (-1, 5), (2.0, 5), (True, 5)):
+        with pytest.raises(stats.StatsError, match="successes|count"):
+            stats.binomial_interval(k, n)
+
+
+def test_segment_summary_is_the_mean_and_spread_of_each_row_over_the_segment():
+    curves = [[9, 9, 1, 2, 3, 4, 5], [9, 9, 2, 2, 2, 2, 2]]
+    mean, sd = stats.segment_summary(curves, 2)
+    np.testing.assert_allclose(mean, [3.0, 2.0])
+    np.testing.assert_allclose(sd, [np.std([1, 2, 3, 4, 5], ddof=1), 0.0])
+    np.testing.assert_allclose(stats.segment_summary(curves, 2, 4)[0], [1.5, 2.0])
+    with pytest.raises(stats.StatsError, match="at least two"):
+        stats.segment_summary(curves, 6)
+
+
+def test_settling_episode_known_answers():
+    """A curve that steps from 10 to 5 at episode 20, moving average of 5: the averages are
+    within 10 % of the final 5 from the window starting at episode 20 (0-based), so the curve
+    has settled at the end of that window, episode 25 (1-based). A flat curve settles with its
+    first window; a curve still moving at its end cannot settle later than its length."""
+    x = [10.0] * 20 + [5.0] * 20
+    assert stats.settling_episode(x, 5, 0.1) == 25
+    assert stats.settling_episode([3.0] * 30, 5, 0.1) == 5
+    rising = np.arange(1.0, 41.0)
+    assert stats.settling_episode(rising, 5, 0.1) <= rising.size
+    np.testing.assert_allclose(stats.moving_average([1, 2, 3, 4], 2), [1.5, 2.5, 3.5])
+    with pytest.raises(stats.StatsError, match="window"):
+        stats.moving_average([1, 2, 3], 4)
+    with pytest.raises(stats.StatsError, match="band"):
+        stats.settling_episode(x, 5, 0.0)
