@@ -5,10 +5,12 @@ paired comparison or a trend. The per-seed inputs of those claims are in the not
 files, so their paired / trend form is computed here by code, without rerunning a simulation:
 
 - notebook 02, ``data/02_fuzzy_q_insert/evaluation_per_seed.csv`` (steps, success, peak force
-  and moment per seed, controller and start tilt): the Fig. 11 comparisons of the learned policy
-  with the constant controller at the training tilt (the steps, capped at k_max, with each run's
-  success), and the Fig. 12 new-pose comparisons; ``training_curves.npz`` (steps and success per
-  training episode): Fig. 10's steps reduction with the success of both windows' runs;
+  and moment per seed, controller, start tilt and evaluation run): the Fig. 11 comparisons of the
+  learned policy with the constant controller at the training tilt (the steps of every run, capped
+  at k_max, with each run's success; the loads as each seed's mean over its runs), and the Fig. 12
+  new-pose comparisons; ``training_curves.npz`` (steps and success per training episode, and the
+  episode where exploration ends): Fig. 10's steps reduction, the first window against the greedy
+  phase, with the success of both parts' runs;
 - notebook 04, ``data/04_passive_compliance/test_success.csv`` (success ratio per seed and
   condition): the Table II/III trends and the Table IV paired comparison; and
   ``learning_curves_seed<k>.csv`` (cost per trial): the Fig. 8 trend of trials to 60% of the
@@ -63,32 +65,39 @@ def notebook_02(results: Path) -> Ledger:
     rows = _rows(results / "data" / "02_fuzzy_q_insert" / "evaluation_per_seed.csv")
     seeds = sorted({int(r["seed"]) for r in rows})
 
-    def col(controller: str, tilt: float, key: str) -> np.ndarray:
-        by_seed = {int(r["seed"]): float(r[key]) for r in rows
-                   if r["controller"] == controller and float(r["tilt_deg"]) == tilt}
-        return np.array([by_seed[s] for s in seeds])
+    def runs(controller: str, tilt: float, key: str) -> np.ndarray:
+        """seeds x evaluation runs (in run order) of one controller at one start tilt"""
+        by_seed: dict[int, dict[int, float]] = {s: {} for s in seeds}
+        for r in rows:
+            if r["controller"] == controller and float(r["tilt_deg"]) == tilt:
+                by_seed[int(r["seed"])][int(r["run"])] = float(r[key])
+        return np.array([[v for _, v in sorted(by_seed[s].items())] for s in seeds])
 
     t, nt = float(led.params["train_tilt_deg"]), float(led.params["new_tilt_deg"])
     for cid, key in (("p1.fig11.fewer_steps_than_constant", "steps"),
                      ("p1.fig11.smaller_force_than_constant", "peak_force_n"),
                      ("p1.fig11.smaller_torque_than_constant", "peak_moment_nm")):
-        a, b = col("learned", t, key), col("constant", t, key)
-        _check(led, cid, list(a < b))
-        if load_claims()[cid].cap is None:
-            led.record_paired(cid, a, b, figure=_figure(led, cid))
-        else:  # steps capped at k_max: one run per seed and controller, with its success flag
-            ok = [col(c, t, "success")[:, None] > 0.5 for c in ("learned", "constant")]
-            led.record_paired(cid, a[:, None], b[:, None], success=tuple(ok), figure=_figure(led, cid))
-    # Fig. 10's steps reduction: the first and last training windows, capped at k_max
+        a, b = runs("learned", t, key), runs("constant", t, key)
+        _check(led, cid, list(a.mean(axis=1) < b.mean(axis=1)))
+        if load_claims()[cid].cap is None:  # one value per seed: the mean over its runs
+            led.record_paired(cid, a.mean(axis=1), b.mean(axis=1), figure=_figure(led, cid))
+        else:  # steps capped at k_max: every run of both controllers, with its success flag
+            ok = tuple(runs(c, t, "success") > 0.5 for c in ("learned", "constant"))
+            led.record_paired(cid, a, b, success=ok, figure=_figure(led, cid))
+    # Fig. 10's steps reduction: the first training window against the greedy phase (every episode
+    # after exploration has ended), capped at k_max
     curves = np.load(results / "data" / "02_fuzzy_q_insert" / "training_curves.npz")
     steps, success, w = curves["steps"], curves["success"] > 0.5, int(led.params["window"])
-    red = (steps[:, :w].mean(axis=1) - steps[:, -w:].mean(axis=1)) / steps[:, :w].mean(axis=1)
+    e = int(curves["explore_episodes"])
+    first = steps[:, :w].mean(axis=1)
+    red = (first - steps[:, e:].mean(axis=1)) / first
     if not np.allclose(red, led.entries["p1.fig10.steps_reduction"]["values"]):
         raise SystemExit("training_curves.npz does not match the stored p1.fig10.steps_reduction values")
     led.record("p1.fig10.steps_reduction", red, figure=_figure(led, "p1.fig10.steps_reduction"),
-               runs={"first window": (steps[:, :w], success[:, :w]), "last window": (steps[:, -w:], success[:, -w:])})
-    f_new, f_old = col("learned", nt, "peak_force_n"), col("learned", t, "peak_force_n")
-    m_new, m_old = col("learned", nt, "peak_moment_nm"), col("learned", t, "peak_moment_nm")
+               runs={"first window": (steps[:, :w], success[:, :w]), "greedy phase": (steps[:, e:], success[:, e:])})
+    # Fig. 12: the learned policy's mean peak loads over its runs from the new and the training tilt
+    f_new, f_old = runs("learned", nt, "peak_force_n").mean(axis=1), runs("learned", t, "peak_force_n").mean(axis=1)
+    m_new, m_old = runs("learned", nt, "peak_moment_nm").mean(axis=1), runs("learned", t, "peak_moment_nm").mean(axis=1)
     _check(led, "p1.fig12.larger_contact_at_new_pose", list((f_new > f_old) & (m_new > m_old)))
     fig = _figure(led, "p1.fig12.larger_contact_at_new_pose")
     led.record_paired("p1.fig12.larger_contact_at_new_pose", f_new, f_old, figure=fig)
