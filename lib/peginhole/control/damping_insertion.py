@@ -118,16 +118,14 @@ def rollout(env, policy: Callable[[np.ndarray], np.ndarray], reward: FuzzyReward
         r2 = reward.r2(depth, info["step_mm"] * 1e-3, force, moment)
         r1 = reward.r1(k) if info["success"] else 0.0
         unsafe = unsafe or bool(info["unsafe"])
-        if learner is not None:
-            signal = r2 + (r1 if bonus_credit == "last step" else 0.0)
-            if info["unsafe"]:
-                signal = signal - reward.failure_penalty
+        if learner is not None:  # eq. 8 with the reward's failure penalty, the bonus where credited
+            signal = reward.reward(depth, info["step_mm"] * 1e-3, force, moment, k=k, unsafe=bool(info["unsafe"]),
+                                   success=bool(info["success"]) and bonus_credit == "last step")
             learner.update(signal, state, terminal=bool(terminated))
             transitions.append(learner.last_transitions())
         total += float(np.mean(r2 + r1))
         motion = reward.motion_grade(depth, info["step_mm"] * 1e-3)
-        contact_cost += float(np.mean(reward.combine(motion, GRADE_CENTRES[-1])
-                                      - reward.combine(motion, reward.contact_grade(force, moment))))
+        contact_cost += float(np.mean(reward.combine(motion, GRADE_CENTRES[-1]) - r2))
         peaks.append(peak)
         deltas.append(info["step_mm"] * 1e-3)
         step_depths.append(depth)

@@ -267,7 +267,7 @@ def greedy_rows(results: Sequence[dict[str, Any]], seeds: Sequence[int], window:
     training steps, and the evaluation runs from ``tilt`` of the final greedy policy, the policy
     frozen at the end of exploration, the constant controller and the best fixed damping (mean
     steps, successful runs)."""
-    steps = np.array([r["train_steps"] for r in results], dtype=float)
+    steps = _stack(results, "train_steps")
     g_mean, g_sd = stats.segment_summary(steps, start)
     labels = {"learned": "final policy", "frozen": f"frozen at {start}", "constant": "constant", "ceiling": "best fixed"}
     rows = []
@@ -288,22 +288,19 @@ def sensitivity_rows(arms: Mapping[str, Sequence[dict[str, Any]]], window: int, 
     reward (mean over the phase, then mean and 95% CI over seeds), the steps reduction from the
     first ``window`` episodes, the steps' difference from the reference arm paired by seed, the
     training success rate and the episodes that broke the safety bound."""
-    def cur(recs, key):
-        return np.array([r[key][:stop] for r in recs], dtype=float)
-
-    ref = stats.segment_summary(cur(arms[reference], "train_steps"), start, stop)[0]
+    ref = stats.segment_summary(_stack(arms[reference], "train_steps", stop), start, stop)[0]
     rows = []
     for name, recs in arms.items():
-        steps = cur(recs, "train_steps")
+        steps = _stack(recs, "train_steps", stop)
         g_steps = stats.segment_summary(steps, start, stop)[0]
-        g_rew = stats.segment_summary(cur(recs, "train_reward"), start, stop)[0]
+        g_rew = stats.segment_summary(_stack(recs, "train_reward", stop), start, stop)[0]
         first = steps[:, :window].mean(axis=1)
         n = min(len(g_steps), len(ref))
         rows.append({"arm": name, "seeds": len(recs), "greedy-phase steps": _ci(g_steps),
                      "steps reduction": _ci((first - g_steps) / first, pct=True), "greedy-phase reward": _ci(g_rew),
                      "steps minus the paper's": "-" if name == reference else _ci(g_steps[:n] - ref[:n]),
-                     "training success": f"{cur(recs, 'train_success').mean():.2f}",
-                     "unsafe episodes": int(cur(recs, "train_unsafe").sum())})
+                     "training success": f"{_stack(recs, 'train_success', stop).mean():.2f}",
+                     "unsafe episodes": int(_stack(recs, "train_unsafe", stop).sum())})
     return rows
 
 
@@ -324,8 +321,9 @@ def entire_rows(tasks: Sequence[Mapping[str, Sequence[dict[str, Any]]]], arms: S
     return rows
 
 
-def _stack(results: Sequence[dict[str, Any]], key: str) -> np.ndarray:
-    return np.array([r[key] for r in results], dtype=float)
+def _stack(results: Sequence[dict[str, Any]], key: str, stop: int | None = None) -> np.ndarray:
+    """A per-episode record stacked over seeds (seeds x episodes), its first ``stop`` episodes."""
+    return np.array([r[key][:stop] for r in results], dtype=float)
 
 
 # ---------------------------------------------------------------- data files beside the figures
